@@ -1,0 +1,13 @@
+//! floecrack: phase-field brittle fracture of sea-ice floes (Dinh, Giannakis, Slawinska,
+//! Stadler, "Phase-field Models of Floe Fracture in Sea Ice").
+//!
+//! The data flow is one way: [`config`] → [`mesh`] → [`thickness`] → [`material`] →
+//! [`loading`] → [`solver`] → [`experiment`] → [`output`]. The model and every convention
+//! are those of `MODEL.md`.
+
+pub mod config;
+pub mod fem;
+pub mod linalg;
+pub mod material;
+pub mod mesh;
+pub mod thickness;

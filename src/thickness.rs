@@ -1,0 +1,239 @@
+//! The ice thickness field h(x) in m (MODEL.md, Stochastic thickness): a floe of intact
+//! thickness h0 with thin-ice line segments, each mollified into a band.
+//!
+//! h_i(x) = h0 − (h0 − H_i) exp(−ξ²/(2σ)), ξ = max(0, d_i(x) − d_m), and
+//! h(x) = max(h_min, min_i h_i(x)); with no segments h ≡ h0.
+
+use crate::config::{Config, ThicknessKind};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+/// A straight thin-ice feature: endpoints in m, thickness along it in m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Segment {
+    pub a: [f64; 2],
+    pub b: [f64; 2],
+    pub height: f64,
+}
+
+impl Segment {
+    /// The segment through `center` at `angle_deg` (degrees from the x axis) of `length` m.
+    pub fn from_center(center: [f64; 2], angle_deg: f64, length: f64, height: f64) -> Segment {
+        let (sin, cos) = angle_deg.to_radians().sin_cos();
+        let half = 0.5 * length;
+        Segment {
+            a: [center[0] - half * cos, center[1] - half * sin],
+            b: [center[0] + half * cos, center[1] + half * sin],
+            height,
+        }
+    }
+
+    /// Length in m.
+    pub fn length(&self) -> f64 {
+        (self.b[0] - self.a[0]).hypot(self.b[1] - self.a[1])
+    }
+
+    /// Angle of the direction a → b in degrees, in [0, 360).
+    pub fn angle_deg(&self) -> f64 {
+        let deg = (self.b[1] - self.a[1])
+            .atan2(self.b[0] - self.a[0])
+            .to_degrees();
+        if deg < 0.0 { deg + 360.0 } else { deg }
+    }
+
+    /// |sin θ|: 1 for a segment across the pulling direction (eq. 14).
+    pub fn abs_sin(&self) -> f64 {
+        let l = self.length();
+        if l > 0.0 {
+            ((self.b[1] - self.a[1]) / l).abs()
+        } else {
+            0.0
+        }
+    }
+
+    /// Euclidean distance from `x` to the segment, m.
+    pub fn distance(&self, x: [f64; 2]) -> f64 {
+        let d = [self.b[0] - self.a[0], self.b[1] - self.a[1]];
+        let r = [x[0] - self.a[0], x[1] - self.a[1]];
+        let len2 = d[0] * d[0] + d[1] * d[1];
+        let t = if len2 > 0.0 {
+            ((r[0] * d[0] + r[1] * d[1]) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (r[0] - t * d[0]).hypot(r[1] - t * d[1])
+    }
+}
+
+/// The thickness field of one floe.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ThicknessField {
+    /// h0, m.
+    pub intact: f64,
+    /// h_min, m.
+    pub floor: f64,
+    /// d_m, m.
+    pub mollifier_width: f64,
+    /// σ (as printed in the paper: exp(−ξ²/(2σ))).
+    pub mollifier_spread: f64,
+    pub segments: Vec<Segment>,
+}
+
+impl ThicknessField {
+    /// A floe of uniform thickness `h0`.
+    pub fn uniform(h0: f64) -> ThicknessField {
+        ThicknessField {
+            intact: h0,
+            floor: 1e-3_f64.min(h0),
+            mollifier_width: 5.0,
+            mollifier_spread: 5.0,
+            segments: Vec::new(),
+        }
+    }
+
+    /// The field a configuration describes (after [`Config::resolve`]).
+    pub fn from_config(config: &Config) -> ThicknessField {
+        let t = &config.thickness;
+        let segments = match t.kind {
+            ThicknessKind::Uniform => Vec::new(),
+            ThicknessKind::Line => vec![Segment::from_center(
+                t.center
+                    .unwrap_or([config.floe.width / 2.0, config.floe.height / 2.0]),
+                t.angle,
+                t.length.unwrap_or(config.floe.height),
+                t.height,
+            )],
+            ThicknessKind::Dfn => dfn_segments(config, t.seed, t.sample),
+            ThicknessKind::Segments => t
+                .segments
+                .iter()
+                .map(|s| Segment {
+                    a: s.a,
+                    b: s.b,
+                    height: s.height,
+                })
+                .collect(),
+        };
+        ThicknessField {
+            intact: t.value,
+            floor: t.floor,
+            mollifier_width: t.mollifier_width,
+            mollifier_spread: t.mollifier_spread,
+            segments,
+        }
+    }
+
+    /// The thickness before the floor: min over segments of h_i(x) (h0 with none), m.
+    pub fn unfloored(&self, x: [f64; 2]) -> f64 {
+        let mut h = self.intact;
+        for s in &self.segments {
+            let xi = (s.distance(x) - self.mollifier_width).max(0.0);
+            let hi =
+                self.intact - (self.intact - s.height) * (-xi * xi / (2.0 * self.mollifier_spread)).exp();
+            h = h.min(hi);
+        }
+        h
+    }
+
+    /// h(x) = max(h_min, min_i h_i(x)), m.
+    pub fn evaluate(&self, x: [f64; 2]) -> f64 {
+        self.unfloored(x).max(self.floor)
+    }
+
+    /// α = (1/K) Σ |sin θ_i| (eq. 14); 0 without segments.
+    pub fn alpha(&self) -> f64 {
+        if self.segments.is_empty() {
+            0.0
+        } else {
+            self.segments.iter().map(Segment::abs_sin).sum::<f64>() / self.segments.len() as f64
+        }
+    }
+
+    /// The index of the most vertical segment (largest |sin θ|; the first on ties).
+    pub fn most_vertical(&self) -> Option<usize> {
+        let mut best: Option<(usize, f64)> = None;
+        for (i, s) in self.segments.iter().enumerate() {
+            let v = s.abs_sin();
+            if best.is_none_or(|(_, b)| v > b) {
+                best = Some((i, v));
+            }
+        }
+        best.map(|(i, _)| i)
+    }
+}
+
+/// The paper's random network (MODEL.md): `count` segments, each drawn as c_x, c_y, θ, b, H
+/// from `ChaCha8Rng::seed_from_u64(seed)` on stream `sample`. Centres are uniform in the
+/// floe, θ uniform in `angle_range` (degrees), b in `length_range`, H in `height_range`.
+pub fn dfn_segments(config: &Config, seed: u64, sample: u64) -> Vec<Segment> {
+    let t = &config.thickness;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(sample);
+    let height_range = t.height_range.unwrap_or([0.0, t.value]);
+    let mut uniform = |range: [f64; 2]| range[0] + (range[1] - range[0]) * rng.random::<f64>();
+    (0..t.count)
+        .map(|_| {
+            let cx = uniform([0.0, config.floe.width]);
+            let cy = uniform([0.0, config.floe.height]);
+            let angle = uniform(t.angle_range);
+            let length = uniform(t.length_range);
+            let height = uniform(height_range);
+            Segment::from_center([cx, cy], angle, length, height)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mollifier_profile() {
+        let field = ThicknessField {
+            intact: 1.0,
+            floor: 1e-3,
+            mollifier_width: 5.0,
+            mollifier_spread: 5.0,
+            segments: vec![Segment::from_center([500.0, 500.0], 90.0, 1000.0, 0.2)],
+        };
+        // Inside the band of half-width d_m the thickness is H exactly.
+        assert!((field.evaluate([503.0, 500.0]) - 0.2).abs() < 1e-14);
+        // At ξ = 2: h = 1 − 0.8·exp(−4/10).
+        let expected = 1.0 - 0.8 * (-0.4f64).exp();
+        assert!((field.evaluate([507.0, 100.0]) - expected).abs() < 1e-14);
+        // Far away the ice is intact.
+        assert!((field.evaluate([700.0, 500.0]) - 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn floor_and_minimum_over_segments() {
+        let field = ThicknessField {
+            intact: 1.0,
+            floor: 1e-3,
+            mollifier_width: 5.0,
+            mollifier_spread: 5.0,
+            segments: vec![
+                Segment::from_center([500.0, 500.0], 0.0, 400.0, 0.5),
+                Segment::from_center([500.0, 500.0], 90.0, 400.0, 0.0),
+            ],
+        };
+        assert_eq!(field.evaluate([500.0, 500.0]), 1e-3);
+        assert_eq!(field.unfloored([500.0, 500.0]), 0.0);
+        assert!((field.evaluate([600.0, 500.0]) - 0.5).abs() < 1e-14);
+        assert_eq!(field.most_vertical(), Some(1));
+        assert!((field.alpha() - 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn segment_geometry() {
+        let s = Segment::from_center([0.0, 0.0], 210.0, 2.0, 0.0);
+        assert!((s.length() - 2.0).abs() < 1e-14);
+        assert!((s.angle_deg() - 210.0).abs() < 1e-12);
+        assert!((s.abs_sin() - 0.5).abs() < 1e-14);
+        // (0, 1) projects inside the segment: its distance is the distance to the line.
+        assert!((s.distance([0.0, 1.0]) - 210f64.to_radians().cos().abs()).abs() < 1e-12);
+        // (0, 3) projects beyond the end a = (cos 30°, sin 30°).
+        assert!((s.distance([0.0, 3.0]) - 7f64.sqrt()).abs() < 1e-12);
+    }
+}
