@@ -521,10 +521,12 @@ impl Config {
 
     /// The prescribed displacement magnitude D in m (after [`Config::resolve`]).
     pub fn displacement(&self) -> f64 {
-        self.loading.displacement.unwrap_or(match self.loading.kind {
-            LoadingKind::Shear => 5e-2,
-            _ => 5e-3,
-        })
+        self.loading
+            .displacement
+            .unwrap_or(match self.loading.kind {
+                LoadingKind::Shear => 5e-2,
+                _ => 5e-3,
+            })
     }
 
     /// Checks ranges; the error names the key and the value.
@@ -533,21 +535,30 @@ impl Config {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(ConfigError::key(key, format!("must be a positive number, got {v}")))
+                Err(ConfigError::key(
+                    key,
+                    format!("must be a positive number, got {v}"),
+                ))
             }
         }
         fn non_negative(key: &str, v: f64) -> Result<(), ConfigError> {
             if v.is_finite() && v >= 0.0 {
                 Ok(())
             } else {
-                Err(ConfigError::key(key, format!("must be zero or positive, got {v}")))
+                Err(ConfigError::key(
+                    key,
+                    format!("must be zero or positive, got {v}"),
+                ))
             }
         }
         fn finite(key: &str, v: f64) -> Result<(), ConfigError> {
             if v.is_finite() {
                 Ok(())
             } else {
-                Err(ConfigError::key(key, format!("must be a finite number, got {v}")))
+                Err(ConfigError::key(
+                    key,
+                    format!("must be a finite number, got {v}"),
+                ))
             }
         }
         fn range(key: &str, r: [f64; 2], min: f64) -> Result<(), ConfigError> {

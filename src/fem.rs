@@ -13,12 +13,54 @@ use crate::thickness::ThicknessField;
 /// Dunavant's degree-4 rule on the reference triangle: barycentric points and weights that
 /// sum to 1 (multiply by the area).
 pub const QUADRATURE: [([f64; 3], f64); 6] = [
-    ([0.108_103_018_168_070, 0.445_948_490_915_965, 0.445_948_490_915_965], 0.223_381_589_678_011),
-    ([0.445_948_490_915_965, 0.108_103_018_168_070, 0.445_948_490_915_965], 0.223_381_589_678_011),
-    ([0.445_948_490_915_965, 0.445_948_490_915_965, 0.108_103_018_168_070], 0.223_381_589_678_011),
-    ([0.816_847_572_980_459, 0.091_576_213_509_771, 0.091_576_213_509_771], 0.109_951_743_655_322),
-    ([0.091_576_213_509_771, 0.816_847_572_980_459, 0.091_576_213_509_771], 0.109_951_743_655_322),
-    ([0.091_576_213_509_771, 0.091_576_213_509_771, 0.816_847_572_980_459], 0.109_951_743_655_322),
+    (
+        [
+            0.108_103_018_168_070,
+            0.445_948_490_915_965,
+            0.445_948_490_915_965,
+        ],
+        0.223_381_589_678_011,
+    ),
+    (
+        [
+            0.445_948_490_915_965,
+            0.108_103_018_168_070,
+            0.445_948_490_915_965,
+        ],
+        0.223_381_589_678_011,
+    ),
+    (
+        [
+            0.445_948_490_915_965,
+            0.445_948_490_915_965,
+            0.108_103_018_168_070,
+        ],
+        0.223_381_589_678_011,
+    ),
+    (
+        [
+            0.816_847_572_980_459,
+            0.091_576_213_509_771,
+            0.091_576_213_509_771,
+        ],
+        0.109_951_743_655_322,
+    ),
+    (
+        [
+            0.091_576_213_509_771,
+            0.816_847_572_980_459,
+            0.091_576_213_509_771,
+        ],
+        0.109_951_743_655_322,
+    ),
+    (
+        [
+            0.091_576_213_509_771,
+            0.091_576_213_509_771,
+            0.816_847_572_980_459,
+        ],
+        0.109_951_743_655_322,
+    ),
 ];
 
 /// Index of the pair (i, j) of a symmetric 3 × 3 matrix stored as [00, 11, 22, 01, 02, 12].
@@ -206,12 +248,22 @@ mod tests {
     fn quadrature_is_exact_for_quartics() {
         // ∫ λ1^a λ2^b λ3^c = 2|T| a! b! c! / (a+b+c+2)!; with |T| = 1 and weights summing to 1.
         let fact = |n: u32| (1..=n).product::<u32>() as f64;
-        for (a, b, c) in [(0, 0, 0), (1, 0, 0), (2, 1, 0), (1, 1, 1), (3, 1, 0), (2, 2, 0), (2, 1, 1), (4, 0, 0)] {
+        for (a, b, c) in [
+            (0, 0, 0),
+            (1, 0, 0),
+            (2, 1, 0),
+            (1, 1, 1),
+            (3, 1, 0),
+            (2, 2, 0),
+            (2, 1, 1),
+            (4, 0, 0),
+        ] {
             let q: f64 = QUADRATURE
                 .iter()
                 .map(|(l, w)| w * l[0].powi(a) * l[1].powi(b) * l[2].powi(c))
                 .sum();
-            let exact = 2.0 * fact(a as u32) * fact(b as u32) * fact(c as u32) / fact(a as u32 + b as u32 + c as u32 + 2);
+            let exact = 2.0 * fact(a as u32) * fact(b as u32) * fact(c as u32)
+                / fact(a as u32 + b as u32 + c as u32 + 2);
             // The rule's weights and points are given to 15 digits.
             assert!((q - exact).abs() < 1e-14, "{a}{b}{c}: {q} vs {exact}");
         }
@@ -221,7 +273,12 @@ mod tests {
     fn thickness_mass_integrates_nodal_thickness_exactly() {
         let mesh = Mesh::rectangle(2.0, 1.0, 2, 1, Diagonal::Right);
         let mut field = ThicknessField::uniform(1.0);
-        field.segments.push(crate::thickness::Segment::from_center([0.0, 0.0], 0.0, 0.1, 0.5));
+        field.segments.push(crate::thickness::Segment::from_center(
+            [0.0, 0.0],
+            0.0,
+            0.1,
+            0.5,
+        ));
         field.mollifier_width = 0.0;
         field.mollifier_spread = 0.5;
         let el = Elements::new(&mesh, &field, Sampling::Nodal);
@@ -247,7 +304,14 @@ mod tests {
         let modes: [[f64; 6]; 3] = [
             [1.0, 0.0, 1.0, 0.0, 1.0, 0.0],
             [0.0, 1.0, 0.0, 1.0, 0.0, 1.0],
-            [-nodes[0][1], nodes[0][0], -nodes[1][1], nodes[1][0], -nodes[2][1], nodes[2][0]],
+            [
+                -nodes[0][1],
+                nodes[0][0],
+                -nodes[1][1],
+                nodes[1][0],
+                -nodes[2][1],
+                nodes[2][0],
+            ],
         ];
         for m in modes {
             for row in &k {

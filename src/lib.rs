@@ -6,8 +6,12 @@
 //! are those of `MODEL.md`.
 
 pub mod config;
+pub mod experiment;
 pub mod fem;
 pub mod linalg;
+pub mod loading;
 pub mod material;
 pub mod mesh;
+pub mod output;
+pub mod solver;
 pub mod thickness;

@@ -6,7 +6,8 @@
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
@@ -14,7 +15,9 @@ use faer::{Conj, MatMut, Par, Side};
 /// A failure of the sparse factorisation.
 #[derive(Debug, thiserror::Error)]
 pub enum LinalgError {
-    #[error("the {0} matrix is not positive definite (a degenerate mesh or a floe without support?)")]
+    #[error(
+        "the {0} matrix is not positive definite (a degenerate mesh or a floe without support?)"
+    )]
     NotPositiveDefinite(&'static str),
     #[error("the symbolic factorisation of the {0} matrix failed: {1}")]
     Symbolic(&'static str, String),
@@ -130,7 +133,13 @@ impl SpdSystem {
     /// Computes the numeric Cholesky factor of the current values.
     pub fn factorize(&mut self) -> Result<(), LinalgError> {
         let matrix = SparseColMatRef::new(
-            SymbolicSparseColMatRef::new_checked(self.n, self.n, &self.col_ptr, None, &self.row_idx),
+            SymbolicSparseColMatRef::new_checked(
+                self.n,
+                self.n,
+                &self.col_ptr,
+                None,
+                &self.row_idx,
+            ),
             &self.values,
         );
         let stack = MemStack::new(&mut self.workspace);

@@ -1,3 +1,43 @@
-fn main() {
-    println!("Hello, world!");
+//! The `floecrack` command line: a thin layer over the library.
+
+mod commands;
+
+use clap::{Parser, Subcommand};
+use commands::Failure;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "floecrack",
+    version,
+    about = "Phase-field brittle fracture of sea-ice floes (Dinh, Giannakis, Slawinska, Stadler)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run one floe: a displacement-loaded experiment or the traction ramp to fracture.
+    /// With no CONFIG it runs the paper's section 3.3 setup.
+    Run(commands::run::RunArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => commands::run::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Input(message)) => {
+            eprintln!("error: {message}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Run(message)) => {
+            eprintln!("error: {message}");
+            ExitCode::from(1)
+        }
+    }
 }

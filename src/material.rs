@@ -78,8 +78,7 @@ impl Material {
     /// The peak stress of the homogeneous uniaxial damage branch for h = 1 and η → 0:
     /// (9/16)·sqrt(E'G/(6ℓ)), N/m (MODEL.md, Reference values).
     pub fn homogeneous_peak_stress(&self) -> f64 {
-        9.0 / 16.0
-            * (self.uniaxial_modulus() * self.toughness / (6.0 * self.length_scale)).sqrt()
+        9.0 / 16.0 * (self.uniaxial_modulus() * self.toughness / (6.0 * self.length_scale)).sqrt()
     }
 }
 

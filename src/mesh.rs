@@ -40,10 +40,7 @@ impl Mesh {
         let mut nodes = Vec::with_capacity((nx + 1) * (ny + 1));
         for j in 0..=ny {
             for i in 0..=nx {
-                nodes.push([
-                    width * i as f64 / nx as f64,
-                    height * j as f64 / ny as f64,
-                ]);
+                nodes.push([width * i as f64 / nx as f64, height * j as f64 / ny as f64]);
             }
         }
         let mut triangles = Vec::with_capacity(2 * nx * ny);

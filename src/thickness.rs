@@ -129,8 +129,8 @@ impl ThicknessField {
         let mut h = self.intact;
         for s in &self.segments {
             let xi = (s.distance(x) - self.mollifier_width).max(0.0);
-            let hi =
-                self.intact - (self.intact - s.height) * (-xi * xi / (2.0 * self.mollifier_spread)).exp();
+            let hi = self.intact
+                - (self.intact - s.height) * (-xi * xi / (2.0 * self.mollifier_spread)).exp();
             h = h.min(hi);
         }
         h

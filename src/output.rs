@@ -1,0 +1,168 @@
+//! What a run writes: `summary.json` (machine-readable result), `config.toml` (the fully
+//! resolved configuration, which reproduces the run) and `fields.vtu` (the final fields for
+//! ParaView). Every file is written to a temporary name and renamed, so a reader never sees
+//! half a file.
+
+use crate::config::Config;
+use crate::experiment::{Floe, RunReport};
+use serde::Serialize;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use vtkio::model::{
+    Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, UnstructuredGridPiece, Version,
+    VertexNumbers, Vtk,
+};
+
+/// A failure to write an output file.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    #[error("cannot write {path}: {message}")]
+    Write { path: PathBuf, message: String },
+}
+
+/// Writes `bytes` to `path` atomically (a temporary file in the same folder, then a rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let fail = |e: std::io::Error| OutputError::Write {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    let mut file = std::fs::File::create(&tmp).map_err(fail)?;
+    file.write_all(bytes).map_err(fail)?;
+    file.sync_all().map_err(fail)?;
+    drop(file);
+    std::fs::rename(&tmp, path).map_err(fail)
+}
+
+/// Creates the output folder (and its parents) and checks that it can be written.
+pub fn prepare_dir(dir: &Path) -> Result<(), OutputError> {
+    let fail = |e: std::io::Error| OutputError::Write {
+        path: dir.to_path_buf(),
+        message: e.to_string(),
+    };
+    std::fs::create_dir_all(dir).map_err(fail)?;
+    let probe = dir.join(".floecrack-write-test");
+    std::fs::write(&probe, b"").map_err(fail)?;
+    std::fs::remove_file(&probe).map_err(fail)
+}
+
+/// The document written as `summary.json`.
+#[derive(Debug, Serialize)]
+pub struct Summary<'a> {
+    /// The floecrack version that made it.
+    pub version: &'static str,
+    #[serde(flatten)]
+    pub report: &'a RunReport,
+    /// The file holding the resolved configuration, relative to the summary.
+    pub config: &'static str,
+}
+
+/// Writes `config.toml`, `fields.vtu` and, last, `summary.json` into `dir`.
+pub fn write_run(
+    dir: &Path,
+    config: &Config,
+    floe: &Floe,
+    report: &RunReport,
+) -> Result<(), OutputError> {
+    write_config(&dir.join("config.toml"), config)?;
+    write_fields(&dir.join("fields.vtu"), floe)?;
+    write_summary(&dir.join("summary.json"), report)
+}
+
+/// Writes the resolved configuration, with a header saying how to reproduce the run.
+pub fn write_config(path: &Path, config: &Config) -> Result<(), OutputError> {
+    let text = format!(
+        "# The fully resolved configuration of a floecrack {} run.\n# `floecrack run {}` reproduces it exactly.\n\n{}",
+        env!("CARGO_PKG_VERSION"),
+        path.file_name()
+            .map(|f| f.to_string_lossy())
+            .unwrap_or_default(),
+        config.to_toml()
+    );
+    write_atomic(path, text.as_bytes())
+}
+
+/// Writes `summary.json`.
+pub fn write_summary(path: &Path, report: &RunReport) -> Result<(), OutputError> {
+    let summary = Summary {
+        version: env!("CARGO_PKG_VERSION"),
+        report,
+        config: "config.toml",
+    };
+    let mut text = serde_json::to_string_pretty(&summary).map_err(|e| OutputError::Write {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    text.push('\n');
+    write_atomic(path, text.as_bytes())
+}
+
+/// The final fields as an unstructured grid: point data u (m, 3 components with u3 = 0),
+/// s, h (m); cell data Ψ (J/m², ½σ:ε for the element's mean thickness) and the degraded
+/// membrane stress (s²+η)·h·σ (N/m; components xx, yy, xy, averaged over the element).
+pub fn fields_vtk(floe: &Floe) -> Vtk {
+    let solver = floe.solver();
+    let mesh = solver.mesh();
+    let el = solver.elements();
+    let material = solver.material();
+    let u = solver.displacement();
+    let s = solver.phase_field();
+    let points: Vec<f64> = mesh.nodes.iter().flat_map(|p| [p[0], p[1], 0.0]).collect();
+    let displacement: Vec<f64> = u.chunks_exact(2).flat_map(|c| [c[0], c[1], 0.0]).collect();
+    let connectivity: Vec<u64> = mesh.triangles.iter().flatten().map(|&n| n as u64).collect();
+    let offsets: Vec<u64> = (1..=mesh.triangles.len() as u64).map(|k| 3 * k).collect();
+    let mut stress = [Vec::new(), Vec::new(), Vec::new()];
+    for (t, nodes) in mesh.triangles.iter().enumerate() {
+        let strain = el.strain(t, *nodes, u);
+        let weight =
+            el.degraded_thickness(t, nodes.map(|n| s[n]), material.residual_stiffness) / el.area[t];
+        let sigma = material.stress(strain);
+        for c in 0..3 {
+            stress[c].push(weight * sigma[c]);
+        }
+    }
+    let [sxx, syy, sxy] = stress;
+    Vtk {
+        version: Version::new((1, 0)),
+        title: "floecrack fields".to_string(),
+        byte_order: ByteOrder::LittleEndian,
+        file_path: None,
+        data: DataSet::inline(UnstructuredGridPiece {
+            points: points.into(),
+            cells: Cells {
+                cell_verts: VertexNumbers::XML {
+                    connectivity,
+                    offsets,
+                },
+                types: vec![CellType::Triangle; mesh.triangles.len()],
+            },
+            data: Attributes {
+                point: vec![
+                    Attribute::vectors("u").with_data(displacement),
+                    Attribute::scalars("s", 1).with_data(s.to_vec()),
+                    Attribute::scalars("h", 1).with_data(el.nodal_thickness.clone()),
+                ],
+                cell: vec![
+                    Attribute::scalars("psi", 1).with_data(solver.energy_density_per_element()),
+                    Attribute::scalars("stress_xx", 1).with_data(sxx),
+                    Attribute::scalars("stress_yy", 1).with_data(syy),
+                    Attribute::scalars("stress_xy", 1).with_data(sxy),
+                ],
+            },
+        }),
+    }
+}
+
+/// Writes the final fields as VTU.
+pub fn write_fields(path: &Path, floe: &Floe) -> Result<(), OutputError> {
+    let mut bytes = Vec::new();
+    fields_vtk(floe)
+        .write_xml(&mut bytes)
+        .map_err(|e| OutputError::Write {
+            path: path.to_path_buf(),
+            message: format!("{e:?}"),
+        })?;
+    write_atomic(path, &bytes)
+}
