@@ -13,5 +13,6 @@ pub mod loading;
 pub mod material;
 pub mod mesh;
 pub mod output;
+pub mod plot;
 pub mod solver;
 pub mod thickness;
