@@ -5,6 +5,7 @@
 
 use crate::config::Config;
 use crate::experiment::{Floe, RunReport};
+use crate::solver::Staggered;
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -103,7 +104,12 @@ pub fn write_summary(path: &Path, report: &RunReport) -> Result<(), OutputError>
 /// s, h (m); cell data Ψ (J/m², ½σ:ε for the element's mean thickness) and the degraded
 /// membrane stress (s²+η)·h·σ (N/m; components xx, yy, xy, averaged over the element).
 pub fn fields_vtk(floe: &Floe) -> Vtk {
-    let solver = floe.solver();
+    state_vtk(floe.solver())
+}
+
+/// The fields of the solver's current state, as [`fields_vtk`] describes them; usable while a
+/// run is in progress (from its per-step callback), when only the solver is at hand.
+pub fn state_vtk(solver: &Staggered) -> Vtk {
     let mesh = solver.mesh();
     let el = solver.elements();
     let material = solver.material();
