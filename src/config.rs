@@ -624,41 +624,37 @@ impl Config {
         }
         non_negative("thickness.mollifier_width", t.mollifier_width)?;
         positive("thickness.mollifier_spread", t.mollifier_spread)?;
-        match t.kind {
-            ThicknessKind::Uniform => {}
-            ThicknessKind::Line => {
-                non_negative("thickness.height", t.height)?;
-                finite("thickness.angle", t.angle)?;
-                if let Some(c) = t.center {
-                    finite("thickness.center", c[0])?;
-                    finite("thickness.center", c[1])?;
-                }
-                if let Some(l) = t.length {
-                    positive("thickness.length", l)?;
-                }
+        // Every key is checked whatever the kind, so that a later `--set thickness.kind=...`
+        // never meets a value that was silently wrong.
+        non_negative("thickness.height", t.height)?;
+        finite("thickness.angle", t.angle)?;
+        if let Some(c) = t.center {
+            finite("thickness.center", c[0])?;
+            finite("thickness.center", c[1])?;
+        }
+        if let Some(l) = t.length {
+            positive("thickness.length", l)?;
+        }
+        range("thickness.length_range", t.length_range, 0.0)?;
+        if let Some(r) = t.height_range {
+            range("thickness.height_range", r, 0.0)?;
+        }
+        range("thickness.angle_range", t.angle_range, f64::NEG_INFINITY)?;
+        for (i, s) in t.segments.iter().enumerate() {
+            let key = format!("thickness.segments[{i}]");
+            for v in [s.a[0], s.a[1]] {
+                finite(&format!("{key}.a"), v)?;
             }
-            ThicknessKind::Dfn => {
-                range("thickness.length_range", t.length_range, 0.0)?;
-                if let Some(r) = t.height_range {
-                    range("thickness.height_range", r, 0.0)?;
-                }
-                range("thickness.angle_range", t.angle_range, f64::NEG_INFINITY)?;
+            for v in [s.b[0], s.b[1]] {
+                finite(&format!("{key}.b"), v)?;
             }
-            ThicknessKind::Segments => {
-                if t.segments.is_empty() {
-                    return Err(ConfigError::key(
-                        "thickness.segments",
-                        "kind = \"segments\" needs at least one [[thickness.segments]] entry",
-                    ));
-                }
-                for (i, s) in t.segments.iter().enumerate() {
-                    let key = format!("thickness.segments[{i}]");
-                    for v in [s.a[0], s.a[1], s.b[0], s.b[1]] {
-                        finite(&format!("{key}.a"), v)?;
-                    }
-                    non_negative(&format!("{key}.height"), s.height)?;
-                }
-            }
+            non_negative(&format!("{key}.height"), s.height)?;
+        }
+        if t.kind == ThicknessKind::Segments && t.segments.is_empty() {
+            return Err(ConfigError::key(
+                "thickness.segments",
+                "kind = \"segments\" needs at least one [[thickness.segments]] entry",
+            ));
         }
         let l = &self.loading;
         if l.kind.is_displacement() {

@@ -16,9 +16,13 @@ use faer::{Conj, MatMut, Par, Side};
 #[derive(Debug, thiserror::Error)]
 pub enum LinalgError {
     #[error(
-        "the {0} matrix is not positive definite (a degenerate mesh or a floe without support?)"
+        "the {0} matrix is not positive definite (a degenerate mesh, or a floe that is not held in place)"
     )]
     NotPositiveDefinite(&'static str),
+    #[error(
+        "the {0} matrix has entries that are not finite (an overflow: check the material constants and the mesh size)"
+    )]
+    NotFinite(&'static str),
     #[error("the symbolic factorisation of the {0} matrix failed: {1}")]
     Symbolic(&'static str, String),
 }
@@ -132,6 +136,9 @@ impl SpdSystem {
 
     /// Computes the numeric Cholesky factor of the current values.
     pub fn factorize(&mut self) -> Result<(), LinalgError> {
+        if !self.values.iter().all(|v| v.is_finite()) {
+            return Err(LinalgError::NotFinite(self.name));
+        }
         let matrix = SparseColMatRef::new(
             SymbolicSparseColMatRef::new_checked(
                 self.n,

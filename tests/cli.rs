@@ -1,0 +1,250 @@
+//! End-to-end tests of `floecrack run`: the output contract, reproducibility, and exit
+//! statuses for bad input and numerical failure.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn floecrack(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_floecrack"))
+        .args(args)
+        .output()
+        .expect("the floecrack binary runs")
+}
+
+/// A small random floe under a traction ramp: seconds to run, still cracks.
+const SMALL: [&str; 12] = [
+    "--set",
+    "mesh.nx=20",
+    "--set",
+    "mesh.ny=20",
+    "--set",
+    "thickness.kind=dfn",
+    "--set",
+    "thickness.seed=3",
+    "--set",
+    "loading.step=10000",
+    "--set",
+    "solver.tolerance=1e-5",
+];
+
+fn run_small(out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["run", "--out", out.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    args.extend_from_slice(&SMALL);
+    floecrack(&args)
+}
+
+fn read_json(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The summary with every timing field removed.
+fn without_timing(mut v: Value) -> Value {
+    if let Value::Object(map) = &mut v {
+        map.remove("seconds");
+        if let Some(Value::Array(steps)) = map.get_mut("steps") {
+            for s in steps {
+                if let Value::Object(step) = s {
+                    step.remove("seconds");
+                }
+            }
+        }
+    }
+    v
+}
+
+#[test]
+fn run_writes_the_contracted_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let result = run_small(&out, &[]);
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let summary = read_json(&out.join("summary.json"));
+    for key in [
+        "fractured",
+        "critical_load",
+        "seconds",
+        "warnings",
+        "mesh",
+        "steps",
+    ] {
+        assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(summary["mesh"]["nodes"], 441);
+    assert_eq!(summary["mesh"]["triangles"], 800);
+    assert_eq!(summary["mesh"]["cell_size"], 50.0);
+    let steps = summary["steps"].as_array().unwrap();
+    for key in [
+        "load",
+        "iterations",
+        "converged",
+        "max_phase_change",
+        "min_phase",
+        "max_phase",
+        "max_displacement",
+        "reaction",
+        "elastic_energy",
+        "surface_energy",
+        "fractured",
+        "seconds",
+    ] {
+        assert!(steps[0].get(key).is_some(), "steps lack {key}");
+    }
+    // The ramp stops at the first broken step, which is the critical load.
+    if summary["fractured"] == true {
+        assert_eq!(summary["critical_load"], steps.last().unwrap()["load"]);
+    }
+    // One progress line per load step, and the cell-size warning.
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(
+        stderr.lines().filter(|l| l.starts_with("step ")).count(),
+        steps.len()
+    );
+    assert!(
+        summary["warnings"][0]
+            .as_str()
+            .unwrap()
+            .contains("cell size 50 m")
+    );
+    let vtu = std::fs::read_to_string(out.join("fields.vtu")).unwrap();
+    assert!(vtu.contains("UnstructuredGrid") && vtu.contains("Name=\"s\""));
+    // ParaView's reader and ours agree on the mesh.
+    let vtk = vtkio::Vtk::import(out.join("fields.vtu")).expect("fields.vtu reads back");
+    match vtk.data {
+        vtkio::model::DataSet::UnstructuredGrid { pieces, .. } => {
+            let piece = pieces[0].load_piece_data(None).unwrap();
+            assert_eq!(piece.num_points(), 441);
+            assert_eq!(piece.cells.types.len(), 800);
+        }
+        _ => panic!("fields.vtu is not an unstructured grid"),
+    }
+}
+
+#[test]
+fn same_configuration_gives_identical_outputs_and_config_reproduces() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, c) = (
+        dir.path().join("a"),
+        dir.path().join("b"),
+        dir.path().join("c"),
+    );
+    assert!(run_small(&a, &[]).status.success());
+    assert!(run_small(&b, &[]).status.success());
+    let again = floecrack(&[
+        "run",
+        a.join("config.toml").to_str().unwrap(),
+        "--out",
+        c.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(again.status.success());
+    let reference = without_timing(read_json(&a.join("summary.json")));
+    for other in [&b, &c] {
+        assert_eq!(
+            reference,
+            without_timing(read_json(&other.join("summary.json")))
+        );
+        assert_eq!(
+            std::fs::read(a.join("fields.vtu")).unwrap(),
+            std::fs::read(other.join("fields.vtu")).unwrap()
+        );
+        assert_eq!(
+            std::fs::read_to_string(a.join("config.toml")).unwrap(),
+            std::fs::read_to_string(other.join("config.toml")).unwrap()
+        );
+    }
+    assert_eq!(
+        reference["thickness"]["segments"].as_array().unwrap().len(),
+        10
+    );
+}
+
+/// Runs with bad input and checks exit status 2, a message naming `key`, and no summary.
+fn refuses(args: &[&str], config: Option<&str>, key: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let mut full = vec!["run".to_string()];
+    if let Some(text) = config {
+        let path = dir.path().join("bad.toml");
+        std::fs::write(&path, text).unwrap();
+        full.push(path.to_str().unwrap().to_string());
+    }
+    full.extend([
+        "--out".to_string(),
+        out.to_str().unwrap().to_string(),
+        "--quiet".to_string(),
+    ]);
+    full.extend(args.iter().map(|s| s.to_string()));
+    let refs: Vec<&str> = full.iter().map(String::as_str).collect();
+    let result = floecrack(&refs);
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(2), "{args:?}: {stderr}");
+    assert!(
+        stderr.contains(key),
+        "{args:?}: message does not name {key}: {stderr}"
+    );
+    assert!(!out.join("summary.json").exists());
+}
+
+#[test]
+fn bad_input_exits_with_status_2_and_names_the_key() {
+    refuses(&["--set", "mesh.nx=0"], None, "mesh.nx");
+    refuses(
+        &["--set", "material.poisson_ratio=0.5"],
+        None,
+        "material.poisson_ratio",
+    );
+    refuses(&["--set", "floe.width=-1"], None, "floe.width");
+    refuses(&["--set", "thickness.value=-0.5"], None, "thickness.value");
+    refuses(&["--set", "loading.step=0"], None, "loading.step");
+    refuses(&["--set", "mesh.nx=ten"], None, "mesh.nx");
+    refuses(&["--set", "solver.colour=blue"], None, "colour");
+    refuses(&["--set", "loading.kind=pull"], None, "pull");
+    refuses(&[], Some("[mesh]\nnx = 10\nny = -3\n"), "ny");
+    refuses(&[], Some("[material]\ntoughness = 0\n"), "line 2");
+    refuses(&[], Some("[mesh]\nnx = \n"), "line 2");
+    refuses(
+        &[],
+        Some(
+            "[thickness]\nkind = \"segments\"\n[[thickness.segments]]\na = [0, 0]\nb = [1, 1]\nheight = -1\n",
+        ),
+        "thickness.segments[0].height",
+    );
+    refuses(
+        &["--set", "thickness.kind=segments"],
+        None,
+        "thickness.segments",
+    );
+    refuses(&["no-such-file.toml"], None, "no-such-file.toml");
+}
+
+#[test]
+fn numerical_failure_exits_with_status_1_and_writes_no_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    // E near the largest double overflows the stiffness of 1 m cells.
+    let result = floecrack(&[
+        "run",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "floe.width=10",
+        "--set",
+        "floe.height=10",
+        "--set",
+        "mesh.nx=10",
+        "--set",
+        "mesh.ny=10",
+        "--set",
+        "material.youngs_modulus=1.7e308",
+    ]);
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("not finite"), "{stderr}");
+    assert!(!out.join("summary.json").exists());
+}
