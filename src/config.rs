@@ -369,6 +369,10 @@ pub struct SolverConfig {
     pub early_stop: bool,
     pub phase_bc: PhaseBoundary,
     pub phase_mass: PhaseMass,
+    /// How the elasticity system of each iteration is solved.
+    pub elasticity_solver: ElasticitySolver,
+    /// How the phase-field system of each iteration is solved.
+    pub phase_solver: PhaseSolver,
 }
 
 impl Default for SolverConfig {
@@ -380,8 +384,31 @@ impl Default for SolverConfig {
             early_stop: true,
             phase_bc: PhaseBoundary::Dirichlet,
             phase_mass: PhaseMass::Consistent,
+            elasticity_solver: ElasticitySolver::Reuse,
+            phase_solver: PhaseSolver::Cg,
         }
     }
+}
+
+/// The linear solver of the elasticity half-step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ElasticitySolver {
+    /// A fresh sparse Cholesky factorisation every iteration.
+    Direct,
+    /// Conjugate gradients preconditioned by the last Cholesky factor, warm-started from the
+    /// last u; the matrix is refactorised only when that stops converging fast.
+    Reuse,
+}
+
+/// The linear solver of the phase-field half-step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PhaseSolver {
+    /// A fresh sparse Cholesky factorisation every iteration.
+    Direct,
+    /// Jacobi-preconditioned conjugate gradients warm-started from the last s.
+    Cg,
 }
 
 /// The tests of complete fracture (MODEL.md, Critical stress).

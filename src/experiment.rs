@@ -7,7 +7,7 @@ use crate::fem::Elements;
 use crate::loading::{BoundaryConditions, boundary_conditions, traction_loads};
 use crate::material::Material;
 use crate::mesh::{BoundaryTag, Mesh};
-use crate::solver::{SolverError, Staggered, StopCriteria};
+use crate::solver::{SolverError, SolverOptions, Staggered, StopCriteria, Timings};
 use crate::thickness::{Segment, ThicknessField};
 use serde::Serialize;
 use std::time::Instant;
@@ -91,6 +91,8 @@ pub struct RunReport {
     pub seconds: f64,
     pub mesh: MeshInfo,
     pub thickness: ThicknessInfo,
+    /// Where the time went: the parts of the half-steps and counts of the linear solves.
+    pub timings: Timings,
 }
 
 /// A floe set up for a run: the mesh, thickness, both systems and the boundary conditions.
@@ -137,7 +139,7 @@ impl Floe {
             mesh,
             elements,
             material,
-            config.solver.phase_mass,
+            SolverOptions::from_config(&config.solver),
             &boundary.fixed_dofs,
             &boundary.fixed_nodes,
         )?;
@@ -241,6 +243,7 @@ impl Floe {
             seconds: started.elapsed().as_secs_f64(),
             mesh: self.mesh_info(),
             thickness: self.thickness_info(),
+            timings: self.solver.timings(),
         })
     }
 

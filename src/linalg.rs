@@ -38,7 +38,9 @@ pub struct SpdSystem {
     symbolic: SymbolicCholesky<usize>,
     factor: Vec<f64>,
     workspace: MemBuffer,
-    factored: bool,
+    /// Whether `factor` holds the factorisation of some earlier values (not necessarily the
+    /// current ones: a lagged factor still makes a good preconditioner).
+    has_factor: bool,
 }
 
 impl SpdSystem {
@@ -101,7 +103,7 @@ impl SpdSystem {
             symbolic,
             factor,
             workspace,
-            factored: false,
+            has_factor: false,
         })
     }
 
@@ -130,7 +132,6 @@ impl SpdSystem {
 
     /// The stored values (lower triangle), to refill before [`SpdSystem::factorize`].
     pub fn values_mut(&mut self) -> &mut [f64] {
-        self.factored = false;
         &mut self.values
     }
 
@@ -161,13 +162,19 @@ impl SpdSystem {
                 Default::default(),
             )
             .map_err(|_| LinalgError::NotPositiveDefinite(self.name))?;
-        self.factored = true;
+        self.has_factor = true;
         Ok(())
     }
 
-    /// Solves A x = b in place with the last factorisation (`rhs` holds b, then x).
+    /// Whether a numeric factorisation has been computed (of the current or earlier values).
+    pub fn has_factor(&self) -> bool {
+        self.has_factor
+    }
+
+    /// Solves L Lᵀ x = b in place with the last factorisation (`rhs` holds b, then x). After
+    /// [`SpdSystem::factorize`] of the current values this is the exact solve of A x = b.
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) {
-        assert!(self.factored, "solve before factorize");
+        assert!(self.has_factor, "solve before any factorisation");
         let llt = LltRef::new(&self.symbolic, &self.factor);
         let stack = MemStack::new(&mut self.workspace);
         let n = rhs.len();
@@ -177,6 +184,13 @@ impl SpdSystem {
             Par::Seq,
             stack,
         );
+    }
+
+    /// The diagonal of A (the first stored entry of each column of the lower triangle).
+    pub fn diagonal(&self, out: &mut [f64]) {
+        for (c, d) in out.iter_mut().enumerate() {
+            *d = self.values[self.col_ptr[c]];
+        }
     }
 
     /// y = A x, from the stored lower triangle.
@@ -192,6 +206,124 @@ impl SpdSystem {
                 }
             }
         }
+    }
+}
+
+/// Work vectors of the preconditioned conjugate gradient method, owned by the caller so
+/// that repeated solves allocate nothing.
+#[derive(Debug, Clone, Default)]
+pub struct CgWorkspace {
+    r: Vec<f64>,
+    z: Vec<f64>,
+    p: Vec<f64>,
+    q: Vec<f64>,
+}
+
+impl CgWorkspace {
+    /// Work vectors for systems of `n` unknowns.
+    pub fn new(n: usize) -> CgWorkspace {
+        CgWorkspace {
+            r: vec![0.0; n],
+            z: vec![0.0; n],
+            p: vec![0.0; n],
+            q: vec![0.0; n],
+        }
+    }
+}
+
+/// How a conjugate gradient solve ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CgOutcome {
+    pub iterations: usize,
+    pub converged: bool,
+}
+
+/// The preconditioner of [`conjugate_gradient`].
+pub enum Preconditioner<'a> {
+    /// z = D⁻¹ r with the given inverse diagonal.
+    Jacobi(&'a [f64]),
+    /// z = (L Lᵀ)⁻¹ r with the system's last (possibly lagged) Cholesky factor.
+    LastFactor,
+}
+
+/// Solves A x = b by preconditioned conjugate gradients from the initial guess in `x`,
+/// until ‖b − A x‖₂ ≤ `relative_tolerance`·‖b‖₂ or `max_iterations`. Every iterate lowers
+/// the energy ½xᵀAx − bᵀx below that of the initial guess, so a warm start never makes the
+/// staggered energy rise.
+pub fn conjugate_gradient(
+    system: &mut SpdSystem,
+    b: &[f64],
+    x: &mut [f64],
+    preconditioner: Preconditioner<'_>,
+    relative_tolerance: f64,
+    max_iterations: usize,
+    work: &mut CgWorkspace,
+) -> CgOutcome {
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let b_norm = dot(b, b).sqrt();
+    if b_norm == 0.0 {
+        x.iter_mut().for_each(|v| *v = 0.0);
+        return CgOutcome {
+            iterations: 0,
+            converged: true,
+        };
+    }
+    let target = relative_tolerance * b_norm;
+    let CgWorkspace { r, z, p, q } = work;
+    system.multiply(x, r);
+    for (ri, bi) in r.iter_mut().zip(b) {
+        *ri = bi - *ri;
+    }
+    let apply = |system: &mut SpdSystem, r: &[f64], z: &mut [f64]| match preconditioner {
+        Preconditioner::Jacobi(inv) => {
+            for ((zi, ri), di) in z.iter_mut().zip(r).zip(inv) {
+                *zi = ri * di;
+            }
+        }
+        Preconditioner::LastFactor => {
+            z.copy_from_slice(r);
+            system.solve_in_place(z);
+        }
+    };
+    let mut iterations = 0;
+    if dot(r, r).sqrt() <= target {
+        return CgOutcome {
+            iterations,
+            converged: true,
+        };
+    }
+    apply(system, r, z);
+    p.copy_from_slice(z);
+    let mut rz = dot(r, z);
+    while iterations < max_iterations {
+        iterations += 1;
+        system.multiply(p, q);
+        let pq = dot(p, q);
+        if pq <= 0.0 || !pq.is_finite() {
+            break;
+        }
+        let alpha = rz / pq;
+        for ((xi, pi), (ri, qi)) in x.iter_mut().zip(p.iter()).zip(r.iter_mut().zip(q.iter())) {
+            *xi += alpha * pi;
+            *ri -= alpha * qi;
+        }
+        if dot(r, r).sqrt() <= target {
+            return CgOutcome {
+                iterations,
+                converged: true,
+            };
+        }
+        apply(system, r, z);
+        let rz_next = dot(r, z);
+        let beta = rz_next / rz;
+        rz = rz_next;
+        for (pi, zi) in p.iter_mut().zip(z.iter()) {
+            *pi = zi + beta * *pi;
+        }
+    }
+    CgOutcome {
+        iterations,
+        converged: false,
     }
 }
 

@@ -7,11 +7,13 @@
 //! their values are lifted to the right-hand side), so both systems stay symmetric positive
 //! definite.
 
-use crate::config::PhaseMass;
+use crate::config::{ElasticitySolver, PhaseMass, PhaseSolver, SolverConfig};
 use crate::fem::{Elements, sym3, unit_stiffness};
-use crate::linalg::{LinalgError, SpdSystem};
+use crate::linalg::{CgWorkspace, LinalgError, Preconditioner, SpdSystem, conjugate_gradient};
 use crate::material::Material;
 use crate::mesh::Mesh;
+use serde::Serialize;
+use std::time::Instant;
 
 /// A failure of the numerics.
 #[derive(Debug, thiserror::Error)]
@@ -24,6 +26,67 @@ pub enum SolverError {
 
 /// Marks a local unknown that the system does not contain (a Dirichlet value).
 const FIXED: u32 = u32::MAX;
+
+/// Relative residual at which the iterative solves stop. Far below what the staggered
+/// tolerance can see: an error of 1e-12 relative in u or s moves max|Δs| by ~1e-12.
+const LINEAR_TOLERANCE: f64 = 1e-12;
+
+/// Conjugate-gradient iterations with the lagged elasticity factor before giving up and
+/// refactorising; one such iteration costs one triangular solve pair (about a ninth of a
+/// factorisation on the paper's mesh), so beyond this a fresh factor is cheaper.
+const LAGGED_MAX_ITERATIONS: usize = 8;
+
+/// When the lagged factor needed more than this many iterations, the next elasticity solve
+/// refactorises first.
+const LAGGED_REFACTOR_AFTER: usize = 4;
+
+/// Jacobi-CG iterations on the phase field before falling back to the direct solve.
+const PHASE_CG_MAX_ITERATIONS: usize = 1000;
+
+/// The numerical choices of a run that [`Staggered`] needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOptions {
+    pub mass: PhaseMass,
+    pub elasticity: ElasticitySolver,
+    pub phase: PhaseSolver,
+}
+
+impl SolverOptions {
+    /// The options a configuration's `[solver]` table selects.
+    pub fn from_config(solver: &SolverConfig) -> SolverOptions {
+        SolverOptions {
+            mass: solver.phase_mass,
+            elasticity: solver.elasticity_solver,
+            phase: solver.phase_solver,
+        }
+    }
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions::from_config(&SolverConfig::default())
+    }
+}
+
+/// Time spent in each part of the half-steps, seconds, and counts of the linear solves.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Timings {
+    pub elasticity_assembly: f64,
+    pub elasticity_factor: f64,
+    pub elasticity_solve: f64,
+    pub phase_assembly: f64,
+    pub phase_solve: f64,
+    /// Displacement half-steps done.
+    pub elasticity_solves: usize,
+    /// Numeric factorisations of the elasticity matrix.
+    pub elasticity_factorizations: usize,
+    /// Conjugate-gradient iterations with the lagged elasticity factor.
+    pub elasticity_cg_iterations: usize,
+    /// Phase-field half-steps done.
+    pub phase_solves: usize,
+    /// Conjugate-gradient iterations on the phase field.
+    pub phase_cg_iterations: usize,
+}
 
 /// Position of the local pair (p, q), p ≥ q, in a packed lower triangle.
 const fn lower(p: usize, q: usize) -> usize {
@@ -57,7 +120,7 @@ pub struct Staggered {
     mesh: Mesh,
     elements: Elements,
     material: Material,
-    mass: PhaseMass,
+    options: SolverOptions,
 
     /// Displacement dof (2·node + component) → unknown of the elasticity system, or FIXED.
     u_index: Vec<u32>,
@@ -69,6 +132,11 @@ pub struct Staggered {
     u_fixed_mask: Vec<u8>,
     elasticity: SpdSystem,
     u_rhs: Vec<f64>,
+    /// The elasticity unknowns (the solution of the last solve, the next warm start).
+    u_unknowns: Vec<f64>,
+    u_work: CgWorkspace,
+    /// The lagged factor took many iterations last time: refactorise before the next solve.
+    refactor_next: bool,
     /// Nodal forces, N, per displacement dof.
     loads: Vec<f64>,
 
@@ -78,6 +146,9 @@ pub struct Staggered {
     s_fixed_mask: Vec<u8>,
     phase: SpdSystem,
     s_rhs: Vec<f64>,
+    s_unknowns: Vec<f64>,
+    s_work: CgWorkspace,
+    s_inverse_diagonal: Vec<f64>,
     /// ∫ N_i /(4ℓ) for each phase-field unknown.
     s_rhs_base: Vec<f64>,
     s_previous: Vec<f64>,
@@ -88,6 +159,7 @@ pub struct Staggered {
     s: Vec<f64>,
     /// The driving energy density per element, per metre of thickness (J/m³).
     driving: Vec<f64>,
+    timings: Timings,
 }
 
 impl Staggered {
@@ -98,7 +170,7 @@ impl Staggered {
         mesh: Mesh,
         elements: Elements,
         material: Material,
-        mass: PhaseMass,
+        options: SolverOptions,
         fixed_dofs: &[(usize, f64)],
         fixed_nodes: &[(usize, f64)],
     ) -> Result<Staggered, SolverError> {
@@ -155,16 +227,24 @@ impl Staggered {
             s[n] = v;
         }
         let ne = mesh.triangles.len();
+        let (nu, ns) = (u_free.len(), s_free.len());
         Ok(Staggered {
-            u_rhs: vec![0.0; u_free.len()],
-            s_rhs: vec![0.0; s_free.len()],
+            u_rhs: vec![0.0; nu],
+            u_unknowns: u_free.iter().map(|&d| u[d]).collect(),
+            u_work: CgWorkspace::new(nu),
+            refactor_next: false,
+            s_rhs: vec![0.0; ns],
+            s_unknowns: s_free.iter().map(|&n| s[n]).collect(),
+            s_work: CgWorkspace::new(ns),
+            s_inverse_diagonal: vec![0.0; ns],
+            timings: Timings::default(),
             s_previous: s.clone(),
             loads: vec![0.0; 2 * nn],
             driving: vec![0.0; ne],
             mesh,
             elements,
             material,
-            mass,
+            options,
             u_index,
             u_free,
             u_positions,
@@ -237,6 +317,7 @@ impl Staggered {
         for (n, &v) in s.iter().enumerate() {
             if self.s_index[n] != FIXED {
                 self.s[n] = v;
+                self.s_unknowns[self.s_index[n] as usize] = v;
             }
         }
     }
@@ -246,13 +327,25 @@ impl Staggered {
         for (d, &v) in u.iter().enumerate() {
             if self.u_index[d] != FIXED {
                 self.u[d] = v;
+                self.u_unknowns[self.u_index[d] as usize] = v;
             }
         }
+    }
+
+    /// Time spent so far in each part of the half-steps.
+    pub fn timings(&self) -> Timings {
+        self.timings
+    }
+
+    /// Starts the timings from zero.
+    pub fn reset_timings(&mut self) {
+        self.timings = Timings::default();
     }
 
     /// Half-step (a): minimises over u for the current s, i.e. solves
     /// ∇·[(s²+η)σ(u)] = 0 with the fixed values and nodal loads (eq. 6).
     pub fn solve_displacement(&mut self) -> Result<(), SolverError> {
+        let started = Instant::now();
         let eta = self.material.residual_stiffness;
         let (lambda, mu) = (self.material.lambda, self.material.mu);
         for (k, &d) in self.u_free.iter().enumerate() {
@@ -290,13 +383,45 @@ impl Staggered {
                 }
             }
         }
-        self.elasticity.factorize()?;
-        self.elasticity.solve_in_place(&mut self.u_rhs);
-        if !self.u_rhs.iter().all(|v| v.is_finite()) {
+        let assembled = Instant::now();
+        self.timings.elasticity_assembly += (assembled - started).as_secs_f64();
+        self.timings.elasticity_solves += 1;
+        let mut solved = false;
+        if self.options.elasticity == ElasticitySolver::Reuse
+            && self.elasticity.has_factor()
+            && !self.refactor_next
+        {
+            let outcome = conjugate_gradient(
+                &mut self.elasticity,
+                &self.u_rhs,
+                &mut self.u_unknowns,
+                Preconditioner::LastFactor,
+                LINEAR_TOLERANCE,
+                LAGGED_MAX_ITERATIONS,
+                &mut self.u_work,
+            );
+            self.timings.elasticity_cg_iterations += outcome.iterations;
+            self.refactor_next = outcome.iterations > LAGGED_REFACTOR_AFTER;
+            solved = outcome.converged;
+        }
+        let mut finished = Instant::now();
+        self.timings.elasticity_solve += (finished - assembled).as_secs_f64();
+        if !solved {
+            self.elasticity.factorize()?;
+            let factored = Instant::now();
+            self.timings.elasticity_factor += (factored - finished).as_secs_f64();
+            self.timings.elasticity_factorizations += 1;
+            self.refactor_next = false;
+            self.u_unknowns.copy_from_slice(&self.u_rhs);
+            self.elasticity.solve_in_place(&mut self.u_unknowns);
+            finished = Instant::now();
+            self.timings.elasticity_solve += (finished - factored).as_secs_f64();
+        }
+        if !self.u_unknowns.iter().all(|v| v.is_finite()) {
             return Err(SolverError::NotFinite("displacement"));
         }
         for (k, &d) in self.u_free.iter().enumerate() {
-            self.u[d] = self.u_rhs[k];
+            self.u[d] = self.u_unknowns[k];
         }
         Ok(())
     }
@@ -304,6 +429,7 @@ impl Staggered {
     /// Half-step (b): minimises over s for the current u, i.e. solves
     /// ℓΔs − s(1/(4ℓ) + Ψ(u)/G) = −1/(4ℓ) with the fixed values (eq. 7).
     pub fn solve_phase(&mut self) -> Result<(), SolverError> {
+        let started = Instant::now();
         let l = self.material.length_scale;
         let quarter_inv_l = 1.0 / (4.0 * l);
         let inv_g = 1.0 / self.material.toughness;
@@ -324,7 +450,7 @@ impl Staggered {
                     a[i][j] = grad;
                 }
             }
-            match self.mass {
+            match self.options.mass {
                 PhaseMass::Consistent => {
                     for i in 0..3 {
                         for j in 0..=i {
@@ -365,13 +491,38 @@ impl Staggered {
                 }
             }
         }
-        self.phase.factorize()?;
-        self.phase.solve_in_place(&mut self.s_rhs);
-        if !self.s_rhs.iter().all(|v| v.is_finite()) {
+        let assembled = Instant::now();
+        self.timings.phase_assembly += (assembled - started).as_secs_f64();
+        self.timings.phase_solves += 1;
+        let mut solved = false;
+        if self.options.phase == PhaseSolver::Cg {
+            self.phase.diagonal(&mut self.s_inverse_diagonal);
+            for d in &mut self.s_inverse_diagonal {
+                *d = 1.0 / *d;
+            }
+            let outcome = conjugate_gradient(
+                &mut self.phase,
+                &self.s_rhs,
+                &mut self.s_unknowns,
+                Preconditioner::Jacobi(&self.s_inverse_diagonal),
+                LINEAR_TOLERANCE,
+                PHASE_CG_MAX_ITERATIONS,
+                &mut self.s_work,
+            );
+            self.timings.phase_cg_iterations += outcome.iterations;
+            solved = outcome.converged;
+        }
+        if !solved {
+            self.phase.factorize()?;
+            self.s_unknowns.copy_from_slice(&self.s_rhs);
+            self.phase.solve_in_place(&mut self.s_unknowns);
+        }
+        self.timings.phase_solve += assembled.elapsed().as_secs_f64();
+        if !self.s_unknowns.iter().all(|v| v.is_finite()) {
             return Err(SolverError::NotFinite("phase-field"));
         }
         for (k, &n) in self.s_free.iter().enumerate() {
-            self.s[n] = self.s_rhs[k];
+            self.s[n] = self.s_unknowns[k];
         }
         Ok(())
     }
@@ -442,7 +593,7 @@ impl Staggered {
                 s[0] * g[0][0] + s[1] * g[1][0] + s[2] * g[2][0],
                 s[0] * g[0][1] + s[1] * g[1][1] + s[2] * g[2][1],
             ];
-            let mass = match self.mass {
+            let mass = match self.options.mass {
                 PhaseMass::Consistent => {
                     let sum = d[0] + d[1] + d[2];
                     area / 12.0 * (sum * sum + d[0] * d[0] + d[1] * d[1] + d[2] * d[2])

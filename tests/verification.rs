@@ -2,27 +2,27 @@
 //! Each tolerance is argued where it is asserted.
 
 use floecrack::config::{
-    Config, Diagonal, Lame, LoadingKind, MaterialConfig, PhaseBoundary, PhaseMass, RightEdge,
-    Sampling, SegmentConfig, ThicknessKind,
+    Config, Diagonal, Lame, LoadingKind, MaterialConfig, PhaseBoundary, RightEdge, Sampling,
+    SegmentConfig, ThicknessKind,
 };
 use floecrack::experiment::Floe;
 use floecrack::fem::{Elements, QUADRATURE, body_force_loads};
 use floecrack::loading::{boundary_conditions, traction_loads};
 use floecrack::material::Material;
 use floecrack::mesh::{BoundaryTag, Mesh};
-use floecrack::solver::Staggered;
+use floecrack::solver::{SolverOptions, Staggered};
 use floecrack::thickness::ThicknessField;
 
 fn solver_on(
     mesh: Mesh,
     thickness: &ThicknessField,
     material: Material,
-    mass: PhaseMass,
+    options: SolverOptions,
     fixed_dofs: &[(usize, f64)],
     fixed_nodes: &[(usize, f64)],
 ) -> Staggered {
     let elements = Elements::new(&mesh, thickness, Sampling::Nodal);
-    Staggered::new(mesh, elements, material, mass, fixed_dofs, fixed_nodes).expect("set-up")
+    Staggered::new(mesh, elements, material, options, fixed_dofs, fixed_nodes).expect("set-up")
 }
 
 /// The 1D crack profile (MODEL.md): s pinned to 0 on a vertical line of nodes, Ψ = 0, natural
@@ -43,7 +43,7 @@ fn crack_profile(cell: f64, rows: usize) -> (f64, f64) {
         mesh,
         &ThicknessField::uniform(1.0),
         material,
-        PhaseMass::Consistent,
+        SolverOptions::default(),
         &[(0, 0.0), (1, 0.0)],
         &crack,
     );
@@ -141,7 +141,7 @@ fn patch_test_reproduces_linear_fields() {
             mesh,
             &ThicknessField::uniform(1.0),
             material,
-            PhaseMass::Consistent,
+            SolverOptions::default(),
             &fixed,
             &[],
         );
@@ -207,7 +207,7 @@ fn manufactured_errors(n: usize) -> (f64, f64) {
         mesh,
         &ThicknessField::uniform(1.0),
         material,
-        PhaseMass::Consistent,
+        SolverOptions::default(),
         &fixed,
         &[],
     );
@@ -385,7 +385,7 @@ fn potentials(kind: LoadingKind) -> Vec<f64> {
         mesh,
         &thickness,
         material,
-        PhaseMass::Consistent,
+        SolverOptions::default(),
         &bc.fixed_dofs,
         &bc.fixed_nodes,
     );
