@@ -8,11 +8,15 @@
 pub mod config;
 pub mod experiment;
 pub mod fem;
+pub mod fields;
+pub mod figures;
+pub mod gallery;
 pub mod linalg;
 pub mod loading;
 pub mod material;
 pub mod mesh;
 pub mod output;
 pub mod plot;
+pub mod record;
 pub mod solver;
 pub mod thickness;

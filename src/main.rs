@@ -22,12 +22,16 @@ enum Command {
     /// Run one floe: a displacement-loaded experiment or the traction ramp to fracture.
     /// With no CONFIG it runs the paper's section 3.3 setup.
     Run(commands::run::RunArgs),
+    /// The paper's figures 3 and 4: one random floe per seed, run in parallel, and
+    /// gallery.png with their thickness (top) and phase field with displacement arrows (bottom).
+    Gallery(commands::gallery::GalleryArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => commands::run::run(args),
+        Command::Gallery(args) => commands::gallery::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

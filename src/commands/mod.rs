@@ -1,5 +1,6 @@
 //! The subcommands of the `floecrack` binary, one file each.
 
+pub mod gallery;
 pub mod run;
 
 /// Why a command failed; each class has its exit status.

@@ -3,8 +3,31 @@
 use super::Failure;
 use floecrack::config::Config;
 use floecrack::experiment::{Floe, describe_step};
+use floecrack::fields::FieldOutput;
 use floecrack::output;
+use floecrack::record::{RecordOptions, run_recorded};
 use std::path::PathBuf;
+
+/// Which VTU files a run writes (`--fields`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FieldsArg {
+    /// No VTU files.
+    None,
+    /// `fields.vtu`, the final state.
+    Final,
+    /// `fields.vtu`, one `steps/step-NNNN.vtu` per load step and the collection `steps.pvd`.
+    Steps,
+}
+
+impl From<FieldsArg> for FieldOutput {
+    fn from(arg: FieldsArg) -> Self {
+        match arg {
+            FieldsArg::None => FieldOutput::None,
+            FieldsArg::Final => FieldOutput::Final,
+            FieldsArg::Steps => FieldOutput::Steps,
+        }
+    }
+}
 
 /// Arguments of `floecrack run`.
 #[derive(clap::Args)]
@@ -17,6 +40,9 @@ pub struct RunArgs {
     /// The output folder.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// Which fields to write for ParaView.
+    #[arg(long, value_enum, default_value = "final")]
+    pub fields: FieldsArg,
     /// Print no progress lines (warnings and errors still go to stderr).
     #[arg(long)]
     pub quiet: bool,
@@ -27,40 +53,32 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     let config = Config::load(args.config.as_deref(), &args.overrides)
         .map_err(|e| Failure::Input(e.to_string()))?;
     output::prepare_dir(&args.out).map_err(|e| Failure::Input(e.to_string()))?;
-    // A failed run must not leave an earlier run's summary behind as if it were its own.
-    let summary = args.out.join("summary.json");
-    if summary.exists() {
-        std::fs::remove_file(&summary)
-            .map_err(|e| Failure::Input(format!("cannot remove {}: {e}", summary.display())))?;
-    }
     let mut floe =
         Floe::new(&config).map_err(|e| Failure::Run(format!("setting up the floe: {e}")))?;
     let info = floe.mesh_info();
+    let kind = config.loading.kind;
     if !args.quiet {
         eprintln!(
-            "floecrack {}: {} nodes, {} triangles, {} m cells, loading {:?}",
+            "floecrack {}: {} nodes, {} triangles, {} m cells, loading {kind:?}",
             env!("CARGO_PKG_VERSION"),
             info.nodes,
             info.triangles,
             info.cell_size,
-            config.loading.kind
         );
     }
-    let kind = config.loading.kind;
-    let mut index = 0;
-    let report = floe
-        .run(|step, _| {
-            index += 1;
-            if !args.quiet {
-                eprintln!("{}", describe_step(index, kind, step));
-            }
-        })
-        .map_err(|e| Failure::Run(format!("numerical failure: {e}")))?;
+    let options = RecordOptions {
+        fields: args.fields.into(),
+    };
+    let run = run_recorded(&mut floe, &args.out, options, |index, step| {
+        if !args.quiet {
+            eprintln!("{}", describe_step(index, kind, step));
+        }
+    })
+    .map_err(|e| Failure::Run(e.to_string()))?;
+    let report = &run.report;
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
-    output::write_run(&args.out, &config, &floe, &report)
-        .map_err(|e| Failure::Run(e.to_string()))?;
     let verdict = match (report.critical_load, report.fractured) {
         (Some(l), _) => format!("critical load {:.1} kN/m", l / 1e3),
         (None, true) => "fractured".to_string(),

@@ -1,0 +1,127 @@
+//! One floe run with every output it writes: `config.toml`, the fields for ParaView
+//! (`fields.vtu`, and with [`FieldOutput::Steps`] the per-step series and `steps.pvd`),
+//! the pictures (`thickness.png`, `phase.png`, for a traction ramp `ramp.png`) and, last,
+//! `summary.json`. `floecrack run` and every floe of `floecrack gallery` are recorded this
+//! way, so their folders look alike.
+
+use crate::config::LoadingKind;
+use crate::experiment::{Floe, RunReport, StepRecord};
+use crate::fields::{COLLECTION_FILE, FieldOutput, STEPS_DIR, StepSeries};
+use crate::figures::{self, FigureError, FloePicture};
+use crate::output::{self, OutputError};
+use crate::solver::SolverError;
+use std::path::Path;
+
+/// What a recorded run writes besides `config.toml` and `summary.json`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RecordOptions {
+    /// Which VTU files.
+    pub fields: FieldOutput,
+}
+
+/// Why a recorded run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// The floe could not be set up (a factorisation of the intact floe failed).
+    #[error("setting up the floe: {0}")]
+    Setup(SolverError),
+    /// The staggered iteration failed (a NaN, a factorisation that failed).
+    #[error("numerical failure: {0}")]
+    Solver(SolverError),
+    /// An output file could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A picture could not be drawn or written.
+    #[error(transparent)]
+    Figure(#[from] FigureError),
+}
+
+/// A finished recorded run.
+#[derive(Debug, Clone)]
+pub struct RecordedRun {
+    /// What the run did (as in `summary.json`).
+    pub report: RunReport,
+    /// The final state, as the pictures show it.
+    pub picture: FloePicture,
+}
+
+/// The files of a run folder that [`run_recorded`] owns; it removes them before a run so
+/// that a folder never mixes two runs.
+const RUN_FILES: [&str; 7] = [
+    "summary.json",
+    "config.toml",
+    "fields.vtu",
+    COLLECTION_FILE,
+    "thickness.png",
+    "phase.png",
+    "ramp.png",
+];
+
+/// Runs `floe` (freshly set up) and writes its outputs into `dir` (which must exist and be
+/// writable, see [`output::prepare_dir`]). `on_step` sees every load step as it finishes
+/// (its 1-based index and record), to report progress. `summary.json` is written last, so its
+/// presence means the run completed.
+pub fn run_recorded(
+    floe: &mut Floe,
+    dir: &Path,
+    options: RecordOptions,
+    mut on_step: impl FnMut(usize, &StepRecord),
+) -> Result<RecordedRun, RecordError> {
+    for name in RUN_FILES {
+        let path = dir.join(name);
+        if path.exists() {
+            std::fs::remove_file(&path).map_err(|e| OutputError::Write {
+                path: path.clone(),
+                message: format!("cannot remove the earlier run's file: {e}"),
+            })?;
+        }
+    }
+    if !options.fields.writes_steps() {
+        // Stale step files would not be listed anywhere; an earlier series goes with its
+        // collection.
+        let steps = dir.join(STEPS_DIR);
+        if steps.is_dir() {
+            StepSeries::create(dir)?;
+            // Leaves the folder in place when it holds files of the user's.
+            let _ = std::fs::remove_dir(&steps);
+        }
+    }
+    let config = &floe.config().clone();
+    let mut series = if options.fields.writes_steps() {
+        Some(StepSeries::create(dir)?)
+    } else {
+        None
+    };
+    let mut series_error = None;
+    let mut index = 0;
+    let report = floe
+        .run(|step, solver| {
+            index += 1;
+            on_step(index, step);
+            if let Some(series) = series.as_mut()
+                && series_error.is_none()
+                && let Err(e) = series.write_step(index, config, step, solver)
+            {
+                series_error = Some(e);
+            }
+        })
+        .map_err(RecordError::Solver)?;
+    if let Some(e) = series_error {
+        return Err(e.into());
+    }
+    output::write_config(&dir.join("config.toml"), config)?;
+    if options.fields.writes_final() {
+        output::write_fields(&dir.join("fields.vtu"), floe)?;
+    }
+    if let Some(series) = &series {
+        series.write_collection()?;
+    }
+    let picture = FloePicture::new(floe, &report);
+    figures::write_thickness_png(&dir.join("thickness.png"), &picture)?;
+    figures::write_phase_png(&dir.join("phase.png"), &picture)?;
+    if config.loading.kind == LoadingKind::TractionRamp {
+        figures::write_ramp_png(&dir.join("ramp.png"), &report, &picture.thickness_model)?;
+    }
+    output::write_summary(&dir.join("summary.json"), &report)?;
+    Ok(RecordedRun { report, picture })
+}
