@@ -6,6 +6,7 @@
 //! are those of `MODEL.md`.
 
 pub mod config;
+pub mod ensemble;
 pub mod experiment;
 pub mod fem;
 pub mod fields;
@@ -18,5 +19,7 @@ pub mod mesh;
 pub mod output;
 pub mod plot;
 pub mod record;
+pub mod report;
 pub mod solver;
+pub mod stats;
 pub mod thickness;

@@ -25,6 +25,15 @@ enum Command {
     /// The paper's figures 3 and 4: one random floe per seed, run in parallel, and
     /// gallery.png with their thickness (top) and phase field with displacement arrows (bottom).
     Gallery(commands::gallery::GalleryArgs),
+    /// The paper's critical-stress study (section 3.3): the traction ramp on N random floes,
+    /// in parallel, resumable, optionally one shard of K; results in DIR/results.csv.
+    Ensemble(commands::ensemble::EnsembleArgs),
+    /// Combine the shard folders of one ensemble into the folder one unsharded run gives.
+    Merge(commands::merge::MergeArgs),
+    /// One-parameter studies of single floes (figure 7's red curve: `sweep line-height`).
+    Sweep(commands::sweep::SweepArgs),
+    /// The paper's figures 5-7 and stats.json from an ensemble's results.
+    Report(commands::report::ReportArgs),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +41,10 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => commands::run::run(args),
         Command::Gallery(args) => commands::gallery::run(args),
+        Command::Ensemble(args) => commands::ensemble::run(args),
+        Command::Merge(args) => commands::merge::run(args),
+        Command::Sweep(args) => commands::sweep::run(args),
+        Command::Report(args) => commands::report::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,7 +1,11 @@
 //! The subcommands of the `floecrack` binary, one file each.
 
+pub mod ensemble;
 pub mod gallery;
+pub mod merge;
+pub mod report;
 pub mod run;
+pub mod sweep;
 
 /// Why a command failed; each class has its exit status.
 #[derive(Debug)]

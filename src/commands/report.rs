@@ -1,0 +1,57 @@
+//! `floecrack report`: the paper's figures 5–7 and `stats.json` from an ensemble folder.
+
+use super::Failure;
+use floecrack::report;
+use std::path::PathBuf;
+
+/// Arguments of `floecrack report`.
+#[derive(clap::Args)]
+pub struct ReportArgs {
+    /// An ensemble results folder (it needs results.csv; ensemble.json is used when present).
+    pub dir: PathBuf,
+    /// A sweep.csv of `floecrack sweep line-height`, drawn in red in most_vertical.png.
+    #[arg(long, value_name = "FILE")]
+    pub sweep: Option<PathBuf>,
+    /// Where to write the figures and stats.json (default: DIR).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Writes the report.
+pub fn run(args: ReportArgs) -> Result<(), Failure> {
+    let out = args.out.clone().unwrap_or_else(|| args.dir.clone());
+    let outcome = report::write_report(&args.dir, &out, args.sweep.as_deref()).map_err(|e| {
+        if e.is_input() {
+            Failure::Input(e.to_string())
+        } else {
+            Failure::Run(e.to_string())
+        }
+    })?;
+    let s = &outcome.stats;
+    let mut line = format!("{} floes, {} broken", s.n, s.n_fractured);
+    if let Some(l) = &s.critical_load {
+        let median = l
+            .quantiles
+            .iter()
+            .find(|q| q.percent == 50.0)
+            .map_or(f64::NAN, |q| q.value);
+        line += &format!(
+            "; critical load min {:.1}, median {:.1}, max {:.1}, mean {:.1} kN/m",
+            l.min / 1e3,
+            median / 1e3,
+            l.max / 1e3,
+            l.mean / 1e3
+        );
+    }
+    for (name, c) in [
+        ("mean thickness", &s.correlations.mean_thickness),
+        ("alpha", &s.correlations.alpha),
+    ] {
+        if let (Some(r), Some(p)) = (c.r, c.p_value) {
+            line += &format!("; r with {name} {r:.3} (p = {p:.2e})");
+        }
+    }
+    println!("{line}");
+    println!("wrote {} files into {}", outcome.files.len(), out.display());
+    Ok(())
+}
