@@ -373,6 +373,10 @@ pub struct SolverConfig {
     pub elasticity_solver: ElasticitySolver,
     /// How the phase-field system of each iteration is solved.
     pub phase_solver: PhaseSolver,
+    /// Acceleration of the staggered fixed-point iteration.
+    pub acceleration: Acceleration,
+    /// Anderson acceleration: the number of past iterations it combines.
+    pub anderson_depth: usize,
 }
 
 impl Default for SolverConfig {
@@ -386,8 +390,20 @@ impl Default for SolverConfig {
             phase_mass: PhaseMass::Consistent,
             elasticity_solver: ElasticitySolver::Reuse,
             phase_solver: PhaseSolver::Cg,
+            acceleration: Acceleration::None,
+            anderson_depth: 5,
         }
     }
+}
+
+/// Acceleration of the staggered iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Acceleration {
+    /// Plain alternation (Algorithm 1).
+    None,
+    /// Anderson acceleration on the phase field, with a fall-back to the plain step.
+    Anderson,
 }
 
 /// The linear solver of the elasticity half-step.
@@ -713,6 +729,12 @@ impl Config {
             return Err(ConfigError::key(
                 "solver.max_iterations",
                 "must be at least 1, got 0",
+            ));
+        }
+        if !(1..=20).contains(&s.anderson_depth) {
+            return Err(ConfigError::key(
+                "solver.anderson_depth",
+                format!("must lie in 1..=20, got {}", s.anderson_depth),
             ));
         }
         let f = &self.fracture;

@@ -157,6 +157,11 @@ impl Floe {
         &self.solver
     }
 
+    /// The staggered solver, to drive half-steps directly (benchmarks, studies).
+    pub fn solver_mut(&mut self) -> &mut Staggered {
+        &mut self.solver
+    }
+
     /// The thickness field.
     pub fn thickness(&self) -> &ThicknessField {
         &self.thickness

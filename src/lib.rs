@@ -5,6 +5,8 @@
 //! [`loading`] → [`solver`] → [`experiment`] → [`output`]. The model and every convention
 //! are those of `MODEL.md`.
 
+pub mod acceleration;
+pub mod bench;
 pub mod config;
 pub mod ensemble;
 pub mod experiment;

@@ -27,6 +27,14 @@ pub enum LinalgError {
     Symbolic(&'static str, String),
 }
 
+/// The parts of a sparse Cholesky factorisation that are reused from one numeric
+/// factorisation to the next.
+struct Cholesky {
+    symbolic: SymbolicCholesky<usize>,
+    factor: Vec<f64>,
+    workspace: MemBuffer,
+}
+
 /// A symmetric matrix stored by its lower triangle in compressed columns, with a reusable
 /// sparse Cholesky factorisation.
 pub struct SpdSystem {
@@ -35,9 +43,9 @@ pub struct SpdSystem {
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
     values: Vec<f64>,
-    symbolic: SymbolicCholesky<usize>,
-    factor: Vec<f64>,
-    workspace: MemBuffer,
+    /// The ordering, symbolic factor and numeric buffers, made on the first factorisation
+    /// (a system solved only iteratively never pays for them).
+    cholesky: Option<Cholesky>,
     /// Whether `factor` holds the factorisation of some earlier values (not necessarily the
     /// current ones: a lagged factor still makes a good preconditioner).
     has_factor: bool,
@@ -80,31 +88,48 @@ impl SpdSystem {
             col_ptr.push(row_idx.len());
         }
         drop(columns);
-        let pattern = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
-        let symbolic = factorize_symbolic_cholesky(
-            pattern,
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            CholeskySymbolicParams::default(),
-        )
-        .map_err(|e| LinalgError::Symbolic(name, format!("{e:?}")))?;
-        let factor = vec![0.0; symbolic.len_val()];
-        let req = StackReq::any_of(&[
-            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
-            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
-        ]);
-        let workspace = MemBuffer::new(req);
         Ok(SpdSystem {
             name,
             n,
             values: vec![0.0; row_idx.len()],
             col_ptr,
             row_idx,
-            symbolic,
-            factor,
-            workspace,
+            cholesky: None,
             has_factor: false,
         })
+    }
+
+    /// Computes the fill-reducing ordering and the symbolic factor, and allocates the
+    /// numeric buffers, unless done before.
+    pub fn prepare_factorization(&mut self) -> Result<(), LinalgError> {
+        if self.cholesky.is_some() {
+            return Ok(());
+        }
+        let pattern = SymbolicSparseColMatRef::new_checked(
+            self.n,
+            self.n,
+            &self.col_ptr,
+            None,
+            &self.row_idx,
+        );
+        let symbolic = factorize_symbolic_cholesky(
+            pattern,
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| LinalgError::Symbolic(self.name, format!("{e:?}")))?;
+        let factor = vec![0.0; symbolic.len_val()];
+        let req = StackReq::any_of(&[
+            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        ]);
+        self.cholesky = Some(Cholesky {
+            symbolic,
+            factor,
+            workspace: MemBuffer::new(req),
+        });
+        Ok(())
     }
 
     /// Number of unknowns.
@@ -117,9 +142,9 @@ impl SpdSystem {
         self.row_idx.len()
     }
 
-    /// Entries of the Cholesky factor.
+    /// Entries of the Cholesky factor (0 before the first factorisation).
     pub fn factor_nnz(&self) -> usize {
-        self.factor.len()
+        self.cholesky.as_ref().map_or(0, |c| c.factor.len())
     }
 
     /// The position of entry (row, col) in [`SpdSystem::values_mut`], for either triangle.
@@ -140,6 +165,10 @@ impl SpdSystem {
         if !self.values.iter().all(|v| v.is_finite()) {
             return Err(LinalgError::NotFinite(self.name));
         }
+        self.prepare_factorization()?;
+        let Some(cholesky) = self.cholesky.as_mut() else {
+            unreachable!("prepared above");
+        };
         let matrix = SparseColMatRef::new(
             SymbolicSparseColMatRef::new_checked(
                 self.n,
@@ -150,10 +179,11 @@ impl SpdSystem {
             ),
             &self.values,
         );
-        let stack = MemStack::new(&mut self.workspace);
-        self.symbolic
+        let stack = MemStack::new(&mut cholesky.workspace);
+        cholesky
+            .symbolic
             .factorize_numeric_llt(
-                &mut self.factor,
+                &mut cholesky.factor,
                 matrix,
                 Side::Lower,
                 LltRegularization::default(),
@@ -174,9 +204,12 @@ impl SpdSystem {
     /// Solves L Lᵀ x = b in place with the last factorisation (`rhs` holds b, then x). After
     /// [`SpdSystem::factorize`] of the current values this is the exact solve of A x = b.
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) {
-        assert!(self.has_factor, "solve before any factorisation");
-        let llt = LltRef::new(&self.symbolic, &self.factor);
-        let stack = MemStack::new(&mut self.workspace);
+        let cholesky = match (&mut self.cholesky, self.has_factor) {
+            (Some(c), true) => c,
+            _ => panic!("solve before any factorisation"),
+        };
+        let llt = LltRef::new(&cholesky.symbolic, &cholesky.factor);
+        let stack = MemStack::new(&mut cholesky.workspace);
         let n = rhs.len();
         llt.solve_in_place_with_conj(
             Conj::No,

@@ -108,7 +108,7 @@ mod tests {
         let fx: f64 = f.iter().step_by(2).sum();
         assert!((fx + 12.0).abs() < 1e-12);
         // Interior nodes of the edge carry a full cell's force, corners half of it.
-        assert!((f[2 * 5 * 2] + 3.0).abs() < 1e-12);
+        assert!((f[2 * 6] + 3.0).abs() < 1e-12);
         assert!((f[0] + 1.5).abs() < 1e-12);
     }
 

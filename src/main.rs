@@ -34,6 +34,8 @@ enum Command {
     Sweep(commands::sweep::SweepArgs),
     /// The paper's figures 5-7 and stats.json from an ensemble's results.
     Report(commands::report::ReportArgs),
+    /// Measure the cost of one staggered iteration per mesh and of standard whole runs.
+    Bench(commands::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -45,6 +47,7 @@ fn main() -> ExitCode {
         Command::Merge(args) => commands::merge::run(args),
         Command::Sweep(args) => commands::sweep::run(args),
         Command::Report(args) => commands::report::run(args),
+        Command::Bench(args) => commands::bench::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

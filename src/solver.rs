@@ -7,7 +7,8 @@
 //! their values are lifted to the right-hand side), so both systems stay symmetric positive
 //! definite.
 
-use crate::config::{ElasticitySolver, PhaseMass, PhaseSolver, SolverConfig};
+use crate::acceleration::Anderson;
+use crate::config::{Acceleration, ElasticitySolver, PhaseMass, PhaseSolver, SolverConfig};
 use crate::fem::{Elements, sym3, unit_stiffness};
 use crate::linalg::{CgWorkspace, LinalgError, Preconditioner, SpdSystem, conjugate_gradient};
 use crate::material::Material;
@@ -27,18 +28,23 @@ pub enum SolverError {
 /// Marks a local unknown that the system does not contain (a Dirichlet value).
 const FIXED: u32 = u32::MAX;
 
-/// Relative residual at which the iterative solves stop. Far below what the staggered
-/// tolerance can see: an error of 1e-12 relative in u or s moves max|Δs| by ~1e-12.
-const LINEAR_TOLERANCE: f64 = 1e-12;
+/// The relative residual at which the iterative solves stop, as a fraction of the
+/// staggered tolerance ϵ: a relative error δ in u moves s by at most about δ (Ψ is quadratic
+/// in u and s = 1/(1 + 4ℓΨ/G) in the homogeneous case), so solving to 1e-2·ϵ keeps the
+/// linear-solver error a hundred times below what the stopping test can see.
+const LINEAR_TOLERANCE_FRACTION: f64 = 1e-2;
+
+/// Bounds of the relative residual of the iterative solves.
+const LINEAR_TOLERANCE_RANGE: (f64, f64) = (1e-14, 1e-8);
 
 /// Conjugate-gradient iterations with the lagged elasticity factor before giving up and
 /// refactorising; one such iteration costs one triangular solve pair (about a ninth of a
 /// factorisation on the paper's mesh), so beyond this a fresh factor is cheaper.
-const LAGGED_MAX_ITERATIONS: usize = 8;
+const LAGGED_MAX_ITERATIONS: usize = 6;
 
 /// When the lagged factor needed more than this many iterations, the next elasticity solve
 /// refactorises first.
-const LAGGED_REFACTOR_AFTER: usize = 4;
+const LAGGED_REFACTOR_AFTER: usize = 3;
 
 /// Jacobi-CG iterations on the phase field before falling back to the direct solve.
 const PHASE_CG_MAX_ITERATIONS: usize = 1000;
@@ -49,6 +55,8 @@ pub struct SolverOptions {
     pub mass: PhaseMass,
     pub elasticity: ElasticitySolver,
     pub phase: PhaseSolver,
+    pub acceleration: Acceleration,
+    pub anderson_depth: usize,
 }
 
 impl SolverOptions {
@@ -58,6 +66,8 @@ impl SolverOptions {
             mass: solver.phase_mass,
             elasticity: solver.elasticity_solver,
             phase: solver.phase_solver,
+            acceleration: solver.acceleration,
+            anderson_depth: solver.anderson_depth,
         }
     }
 }
@@ -160,6 +170,12 @@ pub struct Staggered {
     /// The driving energy density per element, per metre of thickness (J/m³).
     driving: Vec<f64>,
     timings: Timings,
+    /// Relative residual of the iterative linear solves.
+    linear_tolerance: f64,
+    /// Anderson acceleration and its iterates (free phase-field unknowns).
+    anderson: Option<Anderson>,
+    s_iterate: Vec<f64>,
+    s_next: Vec<f64>,
 }
 
 impl Staggered {
@@ -238,6 +254,13 @@ impl Staggered {
             s_work: CgWorkspace::new(ns),
             s_inverse_diagonal: vec![0.0; ns],
             timings: Timings::default(),
+            linear_tolerance: 1e-10,
+            anderson: match options.acceleration {
+                Acceleration::None => None,
+                Acceleration::Anderson => Some(Anderson::new(ns, options.anderson_depth)),
+            },
+            s_iterate: vec![0.0; ns],
+            s_next: vec![0.0; ns],
             s_previous: s.clone(),
             loads: vec![0.0; 2 * nn],
             driving: vec![0.0; ne],
@@ -332,6 +355,13 @@ impl Staggered {
         }
     }
 
+    /// Sets the relative residual of the iterative linear solves from the staggered
+    /// tolerance ϵ (1e-2·ϵ, within [1e-14, 1e-8]); [`Staggered::minimise`] does this itself.
+    pub fn set_linear_tolerance_for(&mut self, staggered_tolerance: f64) {
+        let (lo, hi) = LINEAR_TOLERANCE_RANGE;
+        self.linear_tolerance = (LINEAR_TOLERANCE_FRACTION * staggered_tolerance).clamp(lo, hi);
+    }
+
     /// Time spent so far in each part of the half-steps.
     pub fn timings(&self) -> Timings {
         self.timings
@@ -396,7 +426,7 @@ impl Staggered {
                 &self.u_rhs,
                 &mut self.u_unknowns,
                 Preconditioner::LastFactor,
-                LINEAR_TOLERANCE,
+                self.linear_tolerance,
                 LAGGED_MAX_ITERATIONS,
                 &mut self.u_work,
             );
@@ -505,7 +535,7 @@ impl Staggered {
                 &self.s_rhs,
                 &mut self.s_unknowns,
                 Preconditioner::Jacobi(&self.s_inverse_diagonal),
-                LINEAR_TOLERANCE,
+                self.linear_tolerance,
                 PHASE_CG_MAX_ITERATIONS,
                 &mut self.s_work,
             );
@@ -528,13 +558,21 @@ impl Staggered {
     }
 
     /// Runs staggered iterations (a), (b) until max|s − s_prev| < ϵ, `max_iterations` are
-    /// done, or `stop` (asked after every iteration) says to end.
+    /// done, or `stop` (asked after every iteration) says to end. With Anderson
+    /// acceleration, s_prev is the iterate the last iteration started from and the next
+    /// iterate combines the history; the state left is always a plain half-step pair
+    /// (u = U(s_prev), s = S(u)).
     pub fn minimise(
         &mut self,
         criteria: StopCriteria,
         mut stop: impl FnMut(&Staggered) -> bool,
     ) -> Result<Outcome, SolverError> {
+        self.set_linear_tolerance_for(criteria.tolerance);
         self.s_previous.copy_from_slice(&self.s);
+        if let Some(anderson) = &mut self.anderson {
+            anderson.reset();
+            self.s_iterate.copy_from_slice(&self.s_unknowns);
+        }
         let mut outcome = Outcome {
             iterations: 0,
             max_phase_change: f64::INFINITY,
@@ -546,9 +584,8 @@ impl Staggered {
             self.solve_phase()?;
             outcome.iterations += 1;
             let mut change: f64 = 0.0;
-            for (prev, &now) in self.s_previous.iter_mut().zip(&self.s) {
+            for (prev, &now) in self.s_previous.iter().zip(&self.s) {
                 change = change.max((now - *prev).abs());
-                *prev = now;
             }
             outcome.max_phase_change = change;
             if stop(self) {
@@ -559,6 +596,15 @@ impl Staggered {
                 outcome.converged = true;
                 break;
             }
+            if let Some(anderson) = &mut self.anderson {
+                anderson.step(&self.s_iterate, &self.s_unknowns, &mut self.s_next);
+                self.s_iterate.copy_from_slice(&self.s_next);
+                self.s_unknowns.copy_from_slice(&self.s_next);
+                for (k, &n) in self.s_free.iter().enumerate() {
+                    self.s[n] = self.s_next[k];
+                }
+            }
+            self.s_previous.copy_from_slice(&self.s);
         }
         Ok(outcome)
     }

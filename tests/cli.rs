@@ -39,10 +39,11 @@ fn read_json(path: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-/// The summary with every timing field removed.
+/// The summary with every timing field (`seconds`, `timings`) removed.
 fn without_timing(mut v: Value) -> Value {
     if let Value::Object(map) = &mut v {
         map.remove("seconds");
+        map.remove("timings");
         if let Some(Value::Array(steps)) = map.get_mut("steps") {
             for s in steps {
                 if let Value::Object(step) = s {

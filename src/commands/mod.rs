@@ -1,5 +1,6 @@
 //! The subcommands of the `floecrack` binary, one file each.
 
+pub mod bench;
 pub mod ensemble;
 pub mod gallery;
 pub mod merge;

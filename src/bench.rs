@@ -1,0 +1,211 @@
+//! Benchmarks: the cost of one staggered iteration per mesh, and whole runs of standard
+//! cases. Wall-clock medians on a shared machine are noisy: compare figures measured in the
+//! same run.
+
+use crate::config::{Config, ConfigError, ConfigSource, LoadingKind, ThicknessKind};
+use crate::experiment::Floe;
+use crate::loading::traction_loads;
+use crate::mesh::BoundaryTag;
+use crate::solver::{SolverError, Timings};
+use serde::Serialize;
+use std::time::Instant;
+
+/// The median cost of each part of one staggered iteration, seconds.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct IterationCost {
+    pub elasticity_assembly: f64,
+    /// The factorisation time averaged over the iterations (the lagged-factor solver
+    /// refactorises only some of them).
+    pub elasticity_factor: f64,
+    pub elasticity_solve: f64,
+    pub phase_assembly: f64,
+    pub phase_solve: f64,
+    /// Median of the whole iteration.
+    pub total: f64,
+}
+
+/// The figures of one mesh.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeshBench {
+    pub nx: usize,
+    pub ny: usize,
+    pub nodes: usize,
+    pub iteration: IterationCost,
+    /// Iterations measured.
+    pub iterations: usize,
+    /// Entries of the elasticity and phase-field Cholesky factors.
+    pub factor_entries: [usize; 2],
+    /// Peak resident memory of the process so far (VmHWM), bytes; `None` where the system
+    /// does not report it.
+    pub peak_memory_bytes: Option<u64>,
+}
+
+/// The median of a list (the mean of the middle two for an even count).
+pub fn median(values: &mut [f64]) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    if n % 2 == 1 {
+        values[n / 2]
+    } else {
+        0.5 * (values[n / 2 - 1] + values[n / 2])
+    }
+}
+
+/// The peak resident set size of this process, bytes (Linux `/proc/self/status`, VmHWM).
+pub fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// Measures `iterations` staggered iterations of the uniform floe on an `n` × `n` mesh, as
+/// in one step of its traction ramp: three untimed iterations at 50 kN/m from the intact
+/// state, then the load raised to 55 kN/m and the iterations timed (the phase field moves by
+/// 1e-2 … 1e-5 per iteration, as in the ramp's steps). `base` gives every other setting
+/// (solver choices included).
+pub fn bench_mesh(base: &Config, n: usize, iterations: usize) -> Result<MeshBench, SolverError> {
+    let mut config = base.clone();
+    config.mesh.nx = n;
+    config.mesh.ny = n;
+    config.thickness.kind = ThicknessKind::Uniform;
+    config.loading.kind = LoadingKind::TractionRamp;
+    let mut floe = Floe::new(&config)?;
+    let solver = floe.solver_mut();
+    solver.set_linear_tolerance_for(config.solver.tolerance);
+    let loads = traction_loads(solver.mesh(), BoundaryTag::Left, 50e3, [-1.0, 0.0]);
+    solver.set_loads(&loads);
+    for _ in 0..3 {
+        solver.solve_displacement()?;
+        solver.solve_phase()?;
+    }
+    let loads: Vec<f64> = loads.iter().map(|f| f * 1.1).collect();
+    solver.set_loads(&loads);
+    let mut parts: [Vec<f64>; 6] = Default::default();
+    for _ in 0..iterations {
+        solver.reset_timings();
+        let started = Instant::now();
+        solver.solve_displacement()?;
+        solver.solve_phase()?;
+        let total = started.elapsed().as_secs_f64();
+        let t: Timings = solver.timings();
+        for (list, v) in parts.iter_mut().zip([
+            t.elasticity_assembly,
+            t.elasticity_factor,
+            t.elasticity_solve,
+            t.phase_assembly,
+            t.phase_solve,
+            total,
+        ]) {
+            list.push(v);
+        }
+    }
+    let factor_mean = parts[1].iter().sum::<f64>() / iterations.max(1) as f64;
+    let iteration = IterationCost {
+        elasticity_assembly: median(&mut parts[0]),
+        elasticity_factor: factor_mean,
+        elasticity_solve: median(&mut parts[2]),
+        phase_assembly: median(&mut parts[3]),
+        phase_solve: median(&mut parts[4]),
+        total: median(&mut parts[5]),
+    };
+    Ok(MeshBench {
+        nx: n,
+        ny: n,
+        nodes: solver.mesh().node_count(),
+        iteration,
+        iterations,
+        factor_entries: {
+            let (e, p) = solver.factor_sizes();
+            [e, p]
+        },
+        peak_memory_bytes: peak_memory_bytes(),
+    })
+}
+
+/// A standard whole-run case of the benchmark.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Case {
+    /// The uniform floe's traction ramp (paper section 3.3 setup).
+    UniformRamp,
+    /// The ramp of a floe with one vertical spanning line of height 0.2 m.
+    LineRamp,
+    /// A random floe under the paper's tension (eq. 11) that cracks through, to convergence.
+    DfnTension,
+}
+
+impl Case {
+    /// All cases, in the order they are reported.
+    pub const ALL: [Case; 3] = [Case::UniformRamp, Case::LineRamp, Case::DfnTension];
+
+    /// The name used on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Case::UniformRamp => "uniform-ramp",
+            Case::LineRamp => "line-ramp",
+            Case::DfnTension => "dfn-tension",
+        }
+    }
+
+    /// The case called `name`.
+    pub fn from_name(name: &str) -> Option<Case> {
+        Case::ALL.into_iter().find(|c| c.name() == name)
+    }
+
+    /// The `--set` overrides that turn the paper's setup into this case.
+    pub fn overrides(self) -> &'static [&'static str] {
+        match self {
+            Case::UniformRamp => &[],
+            Case::LineRamp => &["thickness.kind=line", "thickness.height=0.2"],
+            Case::DfnTension => &[
+                "thickness.kind=dfn",
+                "thickness.seed=1",
+                "thickness.sample=3",
+                "loading.kind=tension",
+            ],
+        }
+    }
+}
+
+/// The figures of one whole run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CaseBench {
+    pub case: &'static str,
+    pub seconds: f64,
+    pub iterations: usize,
+    pub load_steps: usize,
+    pub fractured: bool,
+    /// N/m, traction ramps only.
+    pub critical_load: Option<f64>,
+    pub timings: Timings,
+}
+
+/// The configuration of a case: the paper's setup with the case's overrides, then the
+/// caller's.
+pub fn case_config(case: Case, extra: &[String]) -> Result<Config, ConfigError> {
+    let mut overrides: Vec<String> = case.overrides().iter().map(|s| s.to_string()).collect();
+    overrides.extend_from_slice(extra);
+    Config::from_source(&ConfigSource {
+        file: None,
+        overrides,
+    })
+}
+
+/// Runs one case end to end.
+pub fn bench_case(case: Case, config: &Config) -> Result<CaseBench, SolverError> {
+    let started = Instant::now();
+    let mut floe = Floe::new(config)?;
+    let report = floe.run(|_, _| {})?;
+    Ok(CaseBench {
+        case: case.name(),
+        seconds: started.elapsed().as_secs_f64(),
+        iterations: report.steps.iter().map(|s| s.iterations).sum(),
+        load_steps: report.steps.len(),
+        fractured: report.fractured,
+        critical_load: report.critical_load,
+        timings: report.timings,
+    })
+}
