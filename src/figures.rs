@@ -240,14 +240,15 @@ impl FloePicture {
     }
 }
 
-/// The loading and its load in words: "tension, D = 5 mm", "shear, D̄ = 50 mm",
-/// "traction ramp, L = 60 kN/m" (`traction` is the last traction of a ramp, N/m, if any).
+/// The loading and its load in words: "tension, D = 5 mm", "shear, u2 = 50 mm" (the
+/// paper's D̄, written out: the text renderer cannot place a combining macron), "traction
+/// ramp, L = 60 kN/m" (`traction` is the last traction of a ramp, N/m, if any).
 pub fn loading_label(config: &Config, traction: Option<f64>) -> String {
     let d = config.loading.displacement.unwrap_or(0.0);
     match config.loading.kind {
         LoadingKind::Tension => format!("tension, D = {}", length_words(d)),
         LoadingKind::Compression => format!("compression, D = {}", length_words(d)),
-        LoadingKind::Shear => format!("shear, D\u{304} = {}", length_words(d)),
+        LoadingKind::Shear => format!("shear, u2 = {}", length_words(d)),
         LoadingKind::TractionRamp => match traction {
             Some(l) => format!("traction ramp, L = {} kN/m", significant(l / 1e3)),
             None => "traction ramp".to_string(),
@@ -984,6 +985,9 @@ mod tests {
         config.loading.kind = LoadingKind::Tension;
         config.loading.displacement = Some(5e-3);
         assert_eq!(loading_label(&config, None), "tension, D = 5 mm");
+        config.loading.kind = LoadingKind::Shear;
+        config.loading.displacement = Some(5e-2);
+        assert_eq!(loading_label(&config, None), "shear, u2 = 50 mm");
         assert_eq!(outcome_words(Some(55000.0), true), "critical load 55 kN/m");
         assert_eq!(outcome_words(None, false), "not fractured");
     }
