@@ -109,7 +109,7 @@ pub fn run(args: EnsembleArgs) -> Result<(), Failure> {
             to_run,
         } => {
             let intro = format!(
-                "floecrack {}: {} floes{} into {}, {already_done} already done, {to_run} to run on {} threads",
+                "floecrack {}: {} floes{} into {}, {already_done} already done, {to_run} to run, {} at a time",
                 env!("CARGO_PKG_VERSION"),
                 members,
                 shard
