@@ -292,16 +292,23 @@ fn length_words(metres: f64) -> String {
 
 /// A number with at most three significant digits and no trailing zeros.
 fn significant(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
+    if x == 0.0 {
+        // Also for −0, which would print as "-0".
+        return "0".to_string();
+    }
+    if !x.is_finite() {
         return format!("{x}");
     }
-    let digits = (2 - x.abs().log10().floor() as i32).max(0) as usize;
+    // At most six decimals: axis ticks computed in floating point land on values like
+    // −1.1e-16 for 0, which then print as 0.
+    let digits = (2 - x.abs().log10().floor() as i32).clamp(0, 6) as usize;
     let text = format!("{x:.digits$}");
-    if text.contains('.') {
+    let text = if text.contains('.') {
         text.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
         text
-    }
+    };
+    if text == "-0" { "0".to_string() } else { text }
 }
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
@@ -712,6 +719,8 @@ pub fn write_ramp_png(path: &Path, report: &RunReport, floe: &str) -> Result<(),
             .configure_mesh()
             .x_desc("load L (kN/m)")
             .y_desc("min s")
+            .x_label_formatter(&|v| significant(*v))
+            .y_label_formatter(&|v| significant(*v))
             .label_style((FONT_FAMILY, fonts.label))
             .axis_desc_style((FONT_FAMILY, fonts.label))
             .draw()
@@ -749,6 +758,7 @@ pub fn write_ramp_png(path: &Path, report: &RunReport, floe: &str) -> Result<(),
             .configure_mesh()
             .x_desc("load L (kN/m)")
             .y_desc("max |u| (m)")
+            .x_label_formatter(&|v| significant(*v))
             .y_label_formatter(&|v| scientific(*v))
             .label_style((FONT_FAMILY, fonts.label))
             .axis_desc_style((FONT_FAMILY, fonts.label))
@@ -975,6 +985,10 @@ mod tests {
         assert_eq!(significant(60.0), "60");
         assert_eq!(significant(0.04891), "0.0489");
         assert_eq!(significant(1000.0), "1000");
+        assert_eq!(significant(-0.0), "0");
+        assert_eq!(significant(-0.25), "-0.25");
+        assert_eq!(significant(-1.1e-16), "0");
+        assert_eq!(significant(2.5e-5), "0.000025");
         assert_eq!(length_words(5e-3), "5 mm");
         assert_eq!(length_words(2.5), "2.5 m");
         let mut config = Config::default();
