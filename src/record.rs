@@ -46,10 +46,10 @@ pub struct RecordedRun {
 }
 
 /// The files of a run folder that [`run_recorded`] owns; it removes them before a run so
-/// that a folder never mixes two runs.
-const RUN_FILES: [&str; 7] = [
+/// that a folder never mixes two runs. `config.toml` is only replaced once the run has
+/// finished: it may be the very file the run was read from.
+const RUN_FILES: [&str; 6] = [
     "summary.json",
-    "config.toml",
     "fields.vtu",
     COLLECTION_FILE,
     "thickness.png",
