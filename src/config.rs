@@ -315,6 +315,8 @@ pub struct LoadingConfig {
     pub step: f64,
     /// Last traction tried, N/m.
     pub max: f64,
+    /// How the critical load is searched for among the ramp's loads.
+    pub search: Search,
 }
 
 impl Default for LoadingConfig {
@@ -325,8 +327,21 @@ impl Default for LoadingConfig {
             start: 5000.0,
             step: 5000.0,
             max: 100_000.0,
+            search: Search::Ramp,
         }
     }
+}
+
+/// How the traction ramp looks for the critical load (the first load of start + k·step at
+/// which the floe breaks).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Search {
+    /// Every load in turn, each step starting from the previous one (the paper).
+    Ramp,
+    /// Bisection over the ramp's loads, each probe starting from the state of the highest
+    /// load known to hold.
+    Bisect,
 }
 
 /// How each load step starts (MODEL.md, Staggered minimisation).

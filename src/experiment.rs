@@ -2,7 +2,7 @@
 //! section 3.3 (eq. 13) with the paper's test of complete fracture (MODEL.md, Critical
 //! stress).
 
-use crate::config::{Config, LoadingKind, StartFrom};
+use crate::config::{Config, LoadingKind, Search, StartFrom};
 use crate::fem::Elements;
 use crate::loading::{BoundaryConditions, boundary_conditions, traction_loads};
 use crate::material::Material;
@@ -199,27 +199,64 @@ impl Floe {
         } else {
             let l = &self.config.loading;
             let (start, step, max) = (l.start, l.step, l.max);
+            // The ramp's loads: multiples of the step, not a running sum, so that they stay
+            // exact.
+            let count = ((max - start) / step + 1e-9).floor() as usize + 1;
+            let load_of = |k: usize| start + k as f64 * step;
             let height = self.solver.mesh().tagged_length(BoundaryTag::Left);
             let unit = traction_loads(self.solver.mesh(), BoundaryTag::Left, 1.0, [-1.0, 0.0]);
             let mut loads = vec![0.0; unit.len()];
-            let mut k = 0u64;
-            loop {
-                // Multiples of the step, not a running sum, so that loads stay exact.
-                let load = start + k as f64 * step;
-                if load > max + 1e-9 * step {
-                    break;
-                }
-                k += 1;
+            let mut solve_at = |floe: &mut Floe, k: usize| -> Result<StepRecord, SolverError> {
+                let load = load_of(k);
                 for (f, u) in loads.iter_mut().zip(&unit) {
                     *f = load * u;
                 }
-                let record = self.traction_step(criteria, load, height, &loads)?;
-                on_step(&record, &self.solver);
-                let broke = record.fractured;
-                steps.push(record);
-                if broke {
-                    critical_load = Some(load);
-                    break;
+                floe.traction_step(criteria, load, height, &loads)
+            };
+            match l.search {
+                Search::Ramp => {
+                    for k in 0..count {
+                        let record = solve_at(self, k)?;
+                        on_step(&record, &self.solver);
+                        let broke = record.fractured;
+                        steps.push(record);
+                        if broke {
+                            critical_load = Some(load_of(k));
+                            break;
+                        }
+                    }
+                }
+                Search::Bisect => {
+                    // Invariant: every load up to index `held` holds (None: none tried yet,
+                    // the intact state), and index `broke` breaks (count: none found yet).
+                    let mut held: Option<usize> = None;
+                    let mut broke = count;
+                    let mut saved = (
+                        self.solver.displacement().to_vec(),
+                        self.solver.phase_field().to_vec(),
+                    );
+                    loop {
+                        let low = held.map_or(0, |h| h + 1);
+                        if low >= broke {
+                            break;
+                        }
+                        let mid = (low + broke - 1) / 2;
+                        self.solver.set_displacement(&saved.0);
+                        self.solver.set_phase_field(&saved.1);
+                        let record = solve_at(self, mid)?;
+                        on_step(&record, &self.solver);
+                        if record.fractured {
+                            broke = mid;
+                        } else {
+                            held = Some(mid);
+                            saved.0.copy_from_slice(self.solver.displacement());
+                            saved.1.copy_from_slice(self.solver.phase_field());
+                        }
+                        steps.push(record);
+                    }
+                    if broke < count {
+                        critical_load = Some(load_of(broke));
+                    }
                 }
             }
             if critical_load.is_none() {
@@ -238,7 +275,11 @@ impl Floe {
                 ));
             }
         }
-        let fractured = steps.last().is_some_and(|s| s.fractured);
+        let fractured = if self.config.loading.kind.is_displacement() {
+            steps.last().is_some_and(|s| s.fractured)
+        } else {
+            critical_load.is_some()
+        };
         Ok(RunReport {
             fractured,
             critical_load,

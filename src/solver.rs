@@ -42,6 +42,12 @@ const LINEAR_TOLERANCE_RANGE: (f64, f64) = (1e-14, 1e-8);
 /// factorisation on the paper's mesh), so beyond this a fresh factor is cheaper.
 const LAGGED_MAX_ITERATIONS: usize = 6;
 
+/// The lagged factor is used only while no node's degradation s² + η has changed by more
+/// than this fraction since the factorisation; beyond that CG needs so many iterations that
+/// a fresh factor is cheaper (measured on the uniform ramp: 0.1 to 0.3 is best, 1e-3 and
+/// 10 both cost about 20 % more).
+const LAGGED_MAX_DRIFT: f64 = 0.1;
+
 /// When the lagged factor needed more than this many iterations, the next elasticity solve
 /// refactorises first.
 const LAGGED_REFACTOR_AFTER: usize = 3;
@@ -147,6 +153,8 @@ pub struct Staggered {
     u_work: CgWorkspace,
     /// The lagged factor took many iterations last time: refactorise before the next solve.
     refactor_next: bool,
+    /// The phase field when the elasticity matrix was last factorised.
+    s_at_factor: Vec<f64>,
     /// Nodal forces, N, per displacement dof.
     loads: Vec<f64>,
 
@@ -249,6 +257,7 @@ impl Staggered {
             u_unknowns: u_free.iter().map(|&d| u[d]).collect(),
             u_work: CgWorkspace::new(nu),
             refactor_next: false,
+            s_at_factor: vec![1.0; nn],
             s_rhs: vec![0.0; ns],
             s_unknowns: s_free.iter().map(|&n| s[n]).collect(),
             s_work: CgWorkspace::new(ns),
@@ -420,6 +429,7 @@ impl Staggered {
         if self.options.elasticity == ElasticitySolver::Reuse
             && self.elasticity.has_factor()
             && !self.refactor_next
+            && self.degradation_drift() <= LAGGED_MAX_DRIFT
         {
             let outcome = conjugate_gradient(
                 &mut self.elasticity,
@@ -438,6 +448,7 @@ impl Staggered {
         self.timings.elasticity_solve += (finished - assembled).as_secs_f64();
         if !solved {
             self.elasticity.factorize()?;
+            self.s_at_factor.copy_from_slice(&self.s);
             let factored = Instant::now();
             self.timings.elasticity_factor += (factored - finished).as_secs_f64();
             self.timings.elasticity_factorizations += 1;
@@ -454,6 +465,17 @@ impl Staggered {
             self.u[d] = self.u_unknowns[k];
         }
         Ok(())
+    }
+
+    /// The largest relative change of the degradation s² + η at a node since the last
+    /// elasticity factorisation: how far the lagged factor is from the current matrix.
+    fn degradation_drift(&self) -> f64 {
+        let eta = self.material.residual_stiffness;
+        self.s
+            .iter()
+            .zip(&self.s_at_factor)
+            .map(|(&s, &f)| (s * s - f * f).abs() / (f * f + eta))
+            .fold(0.0, f64::max)
     }
 
     /// Half-step (b): minimises over s for the current u, i.e. solves

@@ -1,0 +1,182 @@
+//! The fast paths (iterative linear solvers, Anderson acceleration, the bisection search)
+//! must reach the same states and the same critical loads as the paper's plain method:
+//! direct solves, plain staggered iteration, the full ramp.
+
+use floecrack::config::{
+    Acceleration, Config, ConfigSource, ElasticitySolver, LoadingKind, PhaseSolver, Search,
+};
+use floecrack::experiment::{Floe, RunReport};
+
+/// A 200 m floe on 40 × 40 cells of 5 m (the paper's resolution), with `overrides`.
+fn small_floe(overrides: &[&str]) -> Config {
+    let mut all = vec![
+        "floe.width=200",
+        "floe.height=200",
+        "mesh.nx=40",
+        "mesh.ny=40",
+        "thickness.length_range=[100, 300]",
+    ];
+    all.extend_from_slice(overrides);
+    Config::from_source(&ConfigSource {
+        file: None,
+        overrides: all.iter().map(|s| s.to_string()).collect(),
+    })
+    .expect("valid test configuration")
+}
+
+fn plain(mut c: Config) -> Config {
+    c.solver.elasticity_solver = ElasticitySolver::Direct;
+    c.solver.phase_solver = PhaseSolver::Direct;
+    c.solver.acceleration = Acceleration::None;
+    c.loading.search = Search::Ramp;
+    c
+}
+
+fn fast(mut c: Config, search: Search) -> Config {
+    c.solver.elasticity_solver = ElasticitySolver::Reuse;
+    c.solver.phase_solver = PhaseSolver::Cg;
+    c.solver.acceleration = Acceleration::Anderson;
+    c.loading.search = search;
+    c
+}
+
+fn run(c: &Config) -> (RunReport, Vec<f64>, Vec<f64>) {
+    let mut floe = Floe::new(c).expect("set-up");
+    let report = floe.run(|_, _| {}).expect("run");
+    (
+        report,
+        floe.solver().phase_field().to_vec(),
+        floe.solver().displacement().to_vec(),
+    )
+}
+
+fn max_difference(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The floes of these tests: uniform, one thin vertical line, and three random networks.
+const FLOES: [&[&str]; 5] = [
+    &[],
+    &["thickness.kind=line", "thickness.height=0.2"],
+    &["thickness.kind=dfn", "thickness.seed=1"],
+    &["thickness.kind=dfn", "thickness.seed=2"],
+    &["thickness.kind=dfn", "thickness.seed=3"],
+];
+
+#[test]
+fn converged_fields_agree_with_the_plain_method() {
+    // Displacement loading (one step) run to ϵ = 1e-10, and tractions held at 0.7–0.8 of the
+    // floes' critical loads (75 and 35 kN/m, from the plain ramp). Near a fixed point with
+    // contraction factor ρ both runs stop within ϵ/(1 − ρ) of it; ρ ≤ 0.99 here, so they
+    // agree to ~1e-8: 1e-7 is tight.
+    let cases: [&[&str]; 5] = [
+        &[
+            "loading.start=60000",
+            "loading.max=60000",
+            "solver.tolerance=1e-10",
+        ],
+        &[
+            "loading.kind=tension",
+            "loading.displacement=1e-3",
+            "solver.tolerance=1e-10",
+        ],
+        &[
+            "loading.kind=tension",
+            "loading.displacement=1e-3",
+            "solver.tolerance=1e-10",
+            "thickness.kind=dfn",
+            "thickness.seed=2",
+        ],
+        &[
+            "loading.kind=shear",
+            "loading.displacement=1e-2",
+            "solver.tolerance=1e-10",
+            "thickness.kind=line",
+        ],
+        &[
+            "loading.start=25000",
+            "loading.max=25000",
+            "solver.tolerance=1e-10",
+            "thickness.kind=dfn",
+            "thickness.seed=1",
+        ],
+    ];
+    for case in cases {
+        let c = small_floe(case);
+        let traction = c.loading.kind == LoadingKind::TractionRamp;
+        let (reference, s_ref, u_ref) = run(&plain(c.clone()));
+        let (report, s, u) = run(&fast(c, Search::Ramp));
+        assert_eq!(reference.fractured, report.fractured, "{case:?}");
+        if traction {
+            // A broken floe under traction has no equilibrium to compare.
+            assert!(
+                !reference.fractured,
+                "{case:?}: choose a load below the critical one"
+            );
+        }
+        let umax = u_ref.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        assert!(
+            max_difference(&s, &s_ref) < 1e-7,
+            "{case:?}: s differs by {}",
+            max_difference(&s, &s_ref)
+        );
+        assert!(
+            max_difference(&u, &u_ref) < 1e-6 * umax,
+            "{case:?}: u differs"
+        );
+        assert!(
+            report.steps[0].iterations <= reference.steps[0].iterations,
+            "{case:?}: acceleration took more iterations ({} vs {})",
+            report.steps[0].iterations,
+            reference.steps[0].iterations
+        );
+    }
+}
+
+#[test]
+fn critical_loads_agree_with_the_plain_ramp() {
+    for floe in FLOES {
+        let c = small_floe(floe);
+        let (reference, _, _) = run(&plain(c.clone()));
+        assert!(
+            reference.critical_load.is_some(),
+            "{floe:?}: did not break below the max"
+        );
+        for search in [Search::Ramp, Search::Bisect] {
+            let (report, _, _) = run(&fast(c.clone(), search));
+            assert_eq!(
+                report.critical_load, reference.critical_load,
+                "{floe:?} {search:?}"
+            );
+            assert_eq!(report.fractured, reference.fractured);
+        }
+    }
+}
+
+#[test]
+fn a_cracking_random_floe_under_tension_reaches_the_same_crack() {
+    // The case where plain iteration is slowest: a crack runs through the floe.
+    let c = small_floe(&[
+        "thickness.kind=dfn",
+        "thickness.seed=2",
+        "loading.kind=tension",
+        "loading.displacement=1.5e-3",
+        "solver.tolerance=1e-9",
+    ]);
+    let (reference, s_ref, _) = run(&plain(c.clone()));
+    let (report, s, _) = run(&fast(c, Search::Ramp));
+    assert!(
+        reference.steps[0].min_phase < 0.1,
+        "the reference did not crack"
+    );
+    assert_eq!(reference.fractured, report.fractured);
+    // ϵ = 1e-9 and ρ ≤ 0.999 in the cracking phase: within 1e-6.
+    assert!(
+        max_difference(&s, &s_ref) < 1e-5,
+        "s differs by {}",
+        max_difference(&s, &s_ref)
+    );
+}
