@@ -405,7 +405,7 @@ impl Default for SolverConfig {
             phase_mass: PhaseMass::Consistent,
             elasticity_solver: ElasticitySolver::Reuse,
             phase_solver: PhaseSolver::Cg,
-            acceleration: Acceleration::None,
+            acceleration: Acceleration::Anderson,
             anderson_depth: 5,
         }
     }
