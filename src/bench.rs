@@ -3,12 +3,22 @@
 //! same run.
 
 use crate::config::{Config, ConfigError, ConfigSource, LoadingKind, ThicknessKind};
+use crate::ensemble::{self, Ensemble, EnsembleError};
 use crate::experiment::Floe;
 use crate::loading::traction_loads;
 use crate::mesh::BoundaryTag;
 use crate::solver::{SolverError, Timings};
 use serde::Serialize;
 use std::time::Instant;
+
+/// The `--set` overrides that select the paper's plain method: a direct factorisation of
+/// both systems every iteration, plain alternation, every load of the ramp.
+pub const PLAIN_METHOD: [&str; 4] = [
+    "solver.elasticity_solver=direct",
+    "solver.phase_solver=direct",
+    "solver.acceleration=none",
+    "loading.search=ramp",
+];
 
 /// The median cost of each part of one staggered iteration, seconds.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
@@ -135,11 +145,19 @@ pub enum Case {
     LineRamp,
     /// A random floe under the paper's tension (eq. 11) that cracks through, to convergence.
     DfnTension,
+    /// The traction ramps of 20 random floes, as `floecrack ensemble --samples 20`, with as
+    /// many floes at a time as there are cores.
+    Ensemble20,
 }
 
 impl Case {
     /// All cases, in the order they are reported.
-    pub const ALL: [Case; 3] = [Case::UniformRamp, Case::LineRamp, Case::DfnTension];
+    pub const ALL: [Case; 4] = [
+        Case::UniformRamp,
+        Case::LineRamp,
+        Case::DfnTension,
+        Case::Ensemble20,
+    ];
 
     /// The name used on the command line.
     pub fn name(self) -> &'static str {
@@ -147,6 +165,7 @@ impl Case {
             Case::UniformRamp => "uniform-ramp",
             Case::LineRamp => "line-ramp",
             Case::DfnTension => "dfn-tension",
+            Case::Ensemble20 => "ensemble-20",
         }
     }
 
@@ -163,9 +182,9 @@ impl Case {
             Case::DfnTension => &[
                 "thickness.kind=dfn",
                 "thickness.seed=1",
-                "thickness.sample=3",
                 "loading.kind=tension",
             ],
+            Case::Ensemble20 => &["thickness.kind=dfn", "thickness.seed=1"],
         }
     }
 }
@@ -195,7 +214,10 @@ pub fn case_config(case: Case, extra: &[String]) -> Result<Config, ConfigError> 
 }
 
 /// Runs one case end to end.
-pub fn bench_case(case: Case, config: &Config) -> Result<CaseBench, SolverError> {
+pub fn bench_case(case: Case, config: &Config) -> Result<CaseBench, BenchError> {
+    if case == Case::Ensemble20 {
+        return bench_ensemble(config, 20);
+    }
     let started = Instant::now();
     let mut floe = Floe::new(config)?;
     let report = floe.run(|_, _| {})?;
@@ -207,5 +229,37 @@ pub fn bench_case(case: Case, config: &Config) -> Result<CaseBench, SolverError>
         fractured: report.fractured,
         critical_load: report.critical_load,
         timings: report.timings,
+    })
+}
+
+/// A failure of a benchmark case.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error(transparent)]
+    Solver(#[from] SolverError),
+    #[error(transparent)]
+    Ensemble(#[from] EnsembleError),
+}
+
+/// Runs an ensemble of `samples` floes in a temporary folder with one floe per core and
+/// reports its wall time; `iterations` and `timings` add up over the floes.
+fn bench_ensemble(config: &Config, samples: u64) -> Result<CaseBench, BenchError> {
+    let dir = std::env::temp_dir().join(format!("floecrack-bench-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let ensemble = Ensemble::new(config.clone(), config.thickness.seed, samples, None, None)?;
+    let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let started = Instant::now();
+    let outcome = ensemble::run(&ensemble, &dir, jobs, &|_| {});
+    let seconds = started.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&dir);
+    let outcome = outcome?;
+    Ok(CaseBench {
+        case: Case::Ensemble20.name(),
+        seconds,
+        iterations: outcome.results.iter().map(|r| r.iterations).sum(),
+        load_steps: 0,
+        fractured: outcome.fractured == outcome.results.len(),
+        critical_load: None,
+        timings: Timings::default(),
     })
 }

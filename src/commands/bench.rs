@@ -1,7 +1,10 @@
-//! `floecrack bench`: the cost of one staggered iteration per mesh, and whole-run cases.
+//! `floecrack bench`: the cost of one staggered iteration per mesh, and whole-run cases,
+//! optionally beside the paper's plain method measured in the same run.
 
 use super::Failure;
-use floecrack::bench::{Case, bench_case, bench_mesh, case_config};
+use floecrack::bench::{
+    Case, CaseBench, MeshBench, PLAIN_METHOD, bench_case, bench_mesh, case_config,
+};
 use floecrack::config::{Config, ConfigSource};
 use floecrack::output::write_atomic;
 use std::path::PathBuf;
@@ -9,15 +12,20 @@ use std::path::PathBuf;
 /// Arguments of `floecrack bench`.
 #[derive(clap::Args)]
 pub struct BenchArgs {
-    /// Mesh sizes n (an n × n mesh of the 1 km floe), comma-separated.
+    /// Mesh sizes n (an n × n mesh of the 1 km floe), comma-separated; `--mesh ""` for none.
     #[arg(long, value_delimiter = ',', default_value = "100,200,400")]
-    pub mesh: Vec<usize>,
+    pub mesh: Vec<String>,
     /// Staggered iterations measured per mesh.
     #[arg(long, default_value_t = 10)]
     pub iterations: usize,
-    /// Also run these whole cases: uniform-ramp, line-ramp, dfn-tension, or all (repeatable).
+    /// Also run these whole cases: uniform-ramp, line-ramp, dfn-tension, ensemble-20, or all
+    /// (repeatable).
     #[arg(long = "case", value_name = "NAME")]
     pub cases: Vec<String>,
+    /// Also measure the paper's plain method (direct solves of both systems every iteration,
+    /// no acceleration, the full ramp) right after each measurement, and print the ratio.
+    #[arg(long)]
+    pub baseline: bool,
     /// Override a configuration key for every measurement, e.g. --set solver.phase_solver=direct.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
@@ -26,17 +34,73 @@ pub struct BenchArgs {
     pub json: Option<PathBuf>,
 }
 
+fn config_with(overrides: &[String]) -> Result<Config, Failure> {
+    Config::from_source(&ConfigSource {
+        file: None,
+        overrides: overrides.to_vec(),
+    })
+    .map_err(|e| Failure::Input(e.to_string()))
+}
+
+fn plain_overrides(overrides: &[String]) -> Vec<String> {
+    let mut all = overrides.to_vec();
+    all.extend(PLAIN_METHOD.iter().map(|s| s.to_string()));
+    all
+}
+
+fn print_mesh(label: &str, b: &MeshBench) {
+    let c = &b.iteration;
+    println!(
+        "{:>6} {:>8} {:>9} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>9.4} {:>8}",
+        format!("{}²", b.nx),
+        label,
+        b.nodes,
+        c.elasticity_assembly,
+        c.elasticity_factor,
+        c.elasticity_solve,
+        c.phase_assembly,
+        c.phase_solve,
+        c.total,
+        b.peak_memory_bytes
+            .map(|m| format!("{:.0}", m as f64 / 1e6))
+            .unwrap_or_else(|| "?".to_string())
+    );
+}
+
+fn print_case(label: &str, r: &CaseBench) {
+    println!(
+        "case {} ({label}): {:.2} s, {} iterations{}, {}",
+        r.case,
+        r.seconds,
+        r.iterations,
+        if r.load_steps > 0 {
+            format!(" in {} load steps", r.load_steps)
+        } else {
+            String::new()
+        },
+        match r.critical_load {
+            Some(l) => format!("critical load {:.0} kN/m", l / 1e3),
+            None if r.load_steps == 0 => "floes run in parallel".to_string(),
+            None if r.fractured => "fractured".to_string(),
+            None => "not fractured".to_string(),
+        }
+    );
+}
+
 /// Runs the benchmark and prints a table.
 pub fn run(args: BenchArgs) -> Result<(), Failure> {
-    let base = Config::from_source(&ConfigSource {
-        file: None,
-        overrides: args.overrides.clone(),
-    })
-    .map_err(|e| Failure::Input(e.to_string()))?;
-    if args.mesh.contains(&0) {
-        return Err(Failure::Input(
-            "--mesh: sizes must be at least 1".to_string(),
-        ));
+    let base = config_with(&args.overrides)?;
+    let plain = config_with(&plain_overrides(&args.overrides))?;
+    let mut sizes = Vec::new();
+    for m in args.mesh.iter().filter(|m| !m.trim().is_empty()) {
+        match m.trim().parse::<usize>() {
+            Ok(n) if n > 0 => sizes.push(n),
+            _ => {
+                return Err(Failure::Input(format!(
+                    "--mesh: `{m}` is not a mesh size (a whole number of at least 1)"
+                )));
+            }
+        }
     }
     if args.iterations == 0 {
         return Err(Failure::Input(
@@ -50,62 +114,63 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         } else {
             cases.push(Case::from_name(name).ok_or_else(|| {
                 Failure::Input(format!(
-                    "--case {name}: unknown case (expected uniform-ramp, line-ramp, dfn-tension or all)"
+                    "--case {name}: unknown case (expected uniform-ramp, line-ramp, dfn-tension, ensemble-20 or all)"
                 ))
             })?);
         }
     }
     let mut meshes = Vec::new();
-    println!(
-        "{:>6} {:>9} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>9}",
-        "mesh",
-        "nodes",
-        "el.asm s",
-        "el.fact s",
-        "el.solve s",
-        "ph.asm s",
-        "ph.solve s",
-        "total s",
-        "peak MB"
-    );
-    for &n in &args.mesh {
+    let mut plain_meshes = Vec::new();
+    if !sizes.is_empty() {
+        println!(
+            "{:>6} {:>8} {:>9} {:>10} {:>10} {:>10} {:>10} {:>10} {:>9} {:>8}",
+            "mesh",
+            "method",
+            "nodes",
+            "el.asm s",
+            "el.fact s",
+            "el.solve s",
+            "ph.asm s",
+            "ph.solve s",
+            "total s",
+            "peak MB"
+        );
+    }
+    for &n in &sizes {
         let b = bench_mesh(&base, n, args.iterations)
             .map_err(|e| Failure::Run(format!("mesh {n}: {e}")))?;
-        let c = &b.iteration;
-        println!(
-            "{:>6} {:>9} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>9}",
-            format!("{n}²"),
-            b.nodes,
-            c.elasticity_assembly,
-            c.elasticity_factor,
-            c.elasticity_solve,
-            c.phase_assembly,
-            c.phase_solve,
-            c.total,
-            b.peak_memory_bytes
-                .map(|m| format!("{:.0}", m as f64 / 1e6))
-                .unwrap_or_else(|| "?".to_string())
-        );
+        print_mesh("floecrack", &b);
+        if args.baseline {
+            let p = bench_mesh(&plain, n, args.iterations)
+                .map_err(|e| Failure::Run(format!("mesh {n}: {e}")))?;
+            print_mesh("plain", &p);
+            println!(
+                "{:>6} {:>8} one iteration {:.1}× faster",
+                "",
+                "",
+                p.iteration.total / b.iteration.total
+            );
+            plain_meshes.push(p);
+        }
         meshes.push(b);
     }
     let mut case_results = Vec::new();
+    let mut plain_cases = Vec::new();
     for case in cases {
         let config =
             case_config(case, &args.overrides).map_err(|e| Failure::Input(e.to_string()))?;
         let r =
             bench_case(case, &config).map_err(|e| Failure::Run(format!("{}: {e}", case.name())))?;
-        println!(
-            "case {}: {:.2} s, {} iterations in {} load steps, {}",
-            r.case,
-            r.seconds,
-            r.iterations,
-            r.load_steps,
-            match r.critical_load {
-                Some(l) => format!("critical load {:.0} kN/m", l / 1e3),
-                None if r.fractured => "fractured".to_string(),
-                None => "not fractured".to_string(),
-            }
-        );
+        print_case("floecrack", &r);
+        if args.baseline {
+            let config = case_config(case, &plain_overrides(&args.overrides))
+                .map_err(|e| Failure::Input(e.to_string()))?;
+            let p = bench_case(case, &config)
+                .map_err(|e| Failure::Run(format!("{}: {e}", case.name())))?;
+            print_case("plain", &p);
+            println!("     {:.1}× faster", p.seconds / r.seconds);
+            plain_cases.push(p);
+        }
         case_results.push(r);
     }
     if let Some(path) = &args.json {
@@ -114,6 +179,7 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
             "overrides": args.overrides,
             "meshes": meshes,
             "cases": case_results,
+            "plain": {"overrides": PLAIN_METHOD, "meshes": plain_meshes, "cases": plain_cases},
         });
         let text = serde_json::to_string_pretty(&doc).map_err(|e| Failure::Run(e.to_string()))?;
         write_atomic(path, text.as_bytes()).map_err(|e| Failure::Input(e.to_string()))?;
