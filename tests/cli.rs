@@ -249,3 +249,64 @@ fn numerical_failure_exits_with_status_1_and_writes_no_summary() {
     assert!(stderr.contains("not finite"), "{stderr}");
     assert!(!out.join("summary.json").exists());
 }
+
+#[test]
+fn warnings_name_the_floor_and_an_unbroken_ramp() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("floor");
+    // A line of zero thickness needs the floor; a ramp stopped at 10 kN/m cannot break it.
+    let result = floecrack(&[
+        "run",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "mesh.nx=10",
+        "--set",
+        "mesh.ny=10",
+        "--set",
+        "thickness.kind=line",
+        "--set",
+        "thickness.height=0",
+        "--set",
+        "thickness.mollifier_width=60",
+        "--set",
+        "loading.max=10000",
+    ]);
+    assert!(result.status.success());
+    let summary = read_json(&out.join("summary.json"));
+    let warnings: Vec<&str> = summary["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(Value::as_str)
+        .collect();
+    assert!(
+        warnings.iter().any(|w| w.contains("thickness.floor")),
+        "{warnings:?}"
+    );
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("without complete fracture")),
+        "{warnings:?}"
+    );
+    assert_eq!(summary["thickness"]["floor_active"], true);
+    assert_eq!(summary["thickness"]["min"], 1e-3);
+    assert_eq!(summary["fractured"], false);
+    assert!(summary["critical_load"].is_null());
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(stderr.contains("warning: the thickness floor"), "{stderr}");
+}
+
+#[test]
+fn an_output_folder_that_cannot_be_written_is_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    // A regular file where the folder should be.
+    let blocker = dir.path().join("file");
+    std::fs::write(&blocker, b"not a folder").unwrap();
+    let out = blocker.join("out");
+    let result = floecrack(&["run", "--out", out.to_str().unwrap(), "--set", "mesh.nx=2"]);
+    assert_eq!(result.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&result.stderr).contains("cannot write"));
+}
