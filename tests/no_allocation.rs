@@ -1,0 +1,85 @@
+//! The staggered loop allocates nothing: every buffer, the sparsity patterns and the
+//! symbolic factors are made before it (STYLE.md; the "no allocation in that loop").
+
+use floecrack::config::{Config, ElasticitySolver, PhaseSolver};
+use floecrack::experiment::Floe;
+use floecrack::loading::traction_loads;
+use floecrack::mesh::BoundaryTag;
+use floecrack::solver::StopCriteria;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+/// Counts allocations while `COUNTING` is set.
+struct Counting;
+
+static COUNTING: AtomicBool = AtomicBool::new(false);
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` came from `alloc` above, with this layout.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn staggered_iterations_do_not_allocate() {
+    for (elasticity, phase) in [
+        (ElasticitySolver::Reuse, PhaseSolver::Cg),
+        (ElasticitySolver::Direct, PhaseSolver::Direct),
+    ] {
+        let mut c = Config::default();
+        c.mesh.nx = 30;
+        c.mesh.ny = 30;
+        c.thickness.kind = floecrack::config::ThicknessKind::Dfn;
+        c.solver.elasticity_solver = elasticity;
+        c.solver.phase_solver = phase;
+        c.resolve();
+        let mut floe = Floe::new(&c).unwrap();
+        let solver = floe.solver_mut();
+        let loads = traction_loads(solver.mesh(), BoundaryTag::Left, 30e3, [-1.0, 0.0]);
+        solver.set_loads(&loads);
+        let criteria = StopCriteria {
+            tolerance: 0.0,
+            max_iterations: 3,
+        };
+        // The first factorisations build the ordering and the numeric buffers.
+        solver.minimise(criteria, |_| false).unwrap();
+        let loads: Vec<f64> = loads.iter().map(|f| 1.5 * f).collect();
+        solver.set_loads(&loads);
+        ALLOCATIONS.store(0, Ordering::Relaxed);
+        COUNTING.store(true, Ordering::Relaxed);
+        let outcome = solver.minimise(
+            StopCriteria {
+                tolerance: 0.0,
+                max_iterations: 20,
+            },
+            |s| s.phase_range().0 < -10.0,
+        );
+        COUNTING.store(false, Ordering::Relaxed);
+        let outcome = outcome.unwrap();
+        assert_eq!(outcome.iterations, 20);
+        assert_eq!(
+            ALLOCATIONS.load(Ordering::Relaxed),
+            0,
+            "{elasticity:?}/{phase:?}: the staggered loop allocated"
+        );
+    }
+}
