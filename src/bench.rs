@@ -32,6 +32,9 @@ pub struct IterationCost {
     pub phase_solve: f64,
     /// Median of the whole iteration.
     pub total: f64,
+    /// Median of the whole iteration in CPU time of the thread, which a busy machine
+    /// disturbs less than wall-clock time.
+    pub total_cpu: f64,
 }
 
 /// The figures of one mesh.
@@ -61,6 +64,22 @@ pub fn median(values: &mut [f64]) -> f64 {
         values[n / 2]
     } else {
         0.5 * (values[n / 2 - 1] + values[n / 2])
+    }
+}
+
+/// CPU time consumed by the calling thread, seconds (Linux and other POSIX systems); falls
+/// back to 0 where the clock is missing, so only differences of two readings matter.
+pub fn thread_cpu_seconds() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid, writable timespec for the duration of the call.
+    let status = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    if status == 0 {
+        t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64
+    } else {
+        0.0
     }
 }
 
@@ -95,12 +114,15 @@ pub fn bench_mesh(base: &Config, n: usize, iterations: usize) -> Result<MeshBenc
     let loads: Vec<f64> = loads.iter().map(|f| f * 1.1).collect();
     solver.set_loads(&loads);
     let mut parts: [Vec<f64>; 6] = Default::default();
+    let mut cpu = Vec::with_capacity(iterations);
     for _ in 0..iterations {
         solver.reset_timings();
         let started = Instant::now();
+        let cpu_started = thread_cpu_seconds();
         solver.solve_displacement()?;
         solver.solve_phase()?;
         let total = started.elapsed().as_secs_f64();
+        cpu.push(thread_cpu_seconds() - cpu_started);
         let t: Timings = solver.timings();
         for (list, v) in parts.iter_mut().zip([
             t.elasticity_assembly,
@@ -121,6 +143,7 @@ pub fn bench_mesh(base: &Config, n: usize, iterations: usize) -> Result<MeshBenc
         phase_assembly: median(&mut parts[3]),
         phase_solve: median(&mut parts[4]),
         total: median(&mut parts[5]),
+        total_cpu: median(&mut cpu),
     };
     Ok(MeshBench {
         nx: n,
@@ -193,7 +216,10 @@ impl Case {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CaseBench {
     pub case: &'static str,
+    /// Wall-clock time, s.
     pub seconds: f64,
+    /// CPU time of the thread that ran it, s (`None` for the parallel ensemble).
+    pub cpu_seconds: Option<f64>,
     pub iterations: usize,
     pub load_steps: usize,
     pub fractured: bool,
@@ -219,11 +245,13 @@ pub fn bench_case(case: Case, config: &Config) -> Result<CaseBench, BenchError> 
         return bench_ensemble(config, 20);
     }
     let started = Instant::now();
+    let cpu_started = thread_cpu_seconds();
     let mut floe = Floe::new(config)?;
     let report = floe.run(|_, _| {})?;
     Ok(CaseBench {
         case: case.name(),
         seconds: started.elapsed().as_secs_f64(),
+        cpu_seconds: Some(thread_cpu_seconds() - cpu_started),
         iterations: report.steps.iter().map(|s| s.iterations).sum(),
         load_steps: report.steps.len(),
         fractured: report.fractured,
@@ -256,6 +284,7 @@ fn bench_ensemble(config: &Config, samples: u64) -> Result<CaseBench, BenchError
     Ok(CaseBench {
         case: Case::Ensemble20.name(),
         seconds,
+        cpu_seconds: None,
         iterations: outcome.results.iter().map(|r| r.iterations).sum(),
         load_steps: 0,
         fractured: outcome.fractured == outcome.results.len(),

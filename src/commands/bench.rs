@@ -51,7 +51,7 @@ fn plain_overrides(overrides: &[String]) -> Vec<String> {
 fn print_mesh(label: &str, b: &MeshBench) {
     let c = &b.iteration;
     println!(
-        "{:>6} {:>8} {:>9} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>9.4} {:>8}",
+        "{:>6} {:>9} {:>9} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>9.4} {:>9.4} {:>8}",
         format!("{}²", b.nx),
         label,
         b.nodes,
@@ -61,6 +61,7 @@ fn print_mesh(label: &str, b: &MeshBench) {
         c.phase_assembly,
         c.phase_solve,
         c.total,
+        c.total_cpu,
         b.peak_memory_bytes
             .map(|m| format!("{:.0}", m as f64 / 1e6))
             .unwrap_or_else(|| "?".to_string())
@@ -69,9 +70,12 @@ fn print_mesh(label: &str, b: &MeshBench) {
 
 fn print_case(label: &str, r: &CaseBench) {
     println!(
-        "case {} ({label}): {:.2} s, {} iterations{}, {}",
+        "case {} ({label}): {:.2} s{}, {} iterations{}, {}",
         r.case,
         r.seconds,
+        r.cpu_seconds
+            .map(|c| format!(" ({c:.2} s CPU)"))
+            .unwrap_or_default(),
         r.iterations,
         if r.load_steps > 0 {
             format!(" in {} load steps", r.load_steps)
@@ -123,7 +127,7 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
     let mut plain_meshes = Vec::new();
     if !sizes.is_empty() {
         println!(
-            "{:>6} {:>8} {:>9} {:>10} {:>10} {:>10} {:>10} {:>10} {:>9} {:>8}",
+            "{:>6} {:>9} {:>9} {:>10} {:>10} {:>10} {:>10} {:>10} {:>9} {:>9} {:>8}",
             "mesh",
             "method",
             "nodes",
@@ -133,6 +137,7 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
             "ph.asm s",
             "ph.solve s",
             "total s",
+            "cpu s",
             "peak MB"
         );
     }
@@ -145,10 +150,11 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
                 .map_err(|e| Failure::Run(format!("mesh {n}: {e}")))?;
             print_mesh("plain", &p);
             println!(
-                "{:>6} {:>8} one iteration {:.1}× faster",
+                "{:>6} {:>9} one iteration {:.1}× faster ({:.1}× in CPU time)",
                 "",
                 "",
-                p.iteration.total / b.iteration.total
+                p.iteration.total / b.iteration.total,
+                p.iteration.total_cpu / b.iteration.total_cpu
             );
             plain_meshes.push(p);
         }
@@ -168,7 +174,11 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
             let p = bench_case(case, &config)
                 .map_err(|e| Failure::Run(format!("{}: {e}", case.name())))?;
             print_case("plain", &p);
-            println!("     {:.1}× faster", p.seconds / r.seconds);
+            let cpu_ratio = match (p.cpu_seconds, r.cpu_seconds) {
+                (Some(p), Some(r)) => format!(" ({:.1}× in CPU time)", p / r),
+                _ => String::new(),
+            };
+            println!("     {:.1}× faster{cpu_ratio}", p.seconds / r.seconds);
             plain_cases.push(p);
         }
         case_results.push(r);
