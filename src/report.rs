@@ -548,6 +548,8 @@ fn draw_scatter(path: &Path, s: &Scatter) -> Result<(), Box<dyn Error>> {
         cb.configure_mesh()
             .disable_mesh()
             .disable_x_axis()
+            .y_labels(8)
+            .set_tick_mark_size(LabelAreaPosition::Left, 6)
             .y_desc(bar.label)
             .label_style(title_style(13))
             .axis_desc_style(title_style(14))
