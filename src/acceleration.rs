@@ -6,8 +6,9 @@
 //! the critical load (factor ≈ 0.9). Anderson's method keeps the last m residuals
 //! f_j = G(s_j) − s_j and takes s_{k+1} = G(s_k) − ΔG γ, with γ minimising ‖f_k − ΔF γ‖₂
 //! over the differences of the history. Its fixed points are those of G, so it converges to
-//! the same state; the safeguard falls back to the plain step (and forgets the history)
-//! whenever the residual grows.
+//! the same state. Two safeguards fall back to the plain step and forget the history: here,
+//! whenever the residual grows; in the solver, whenever an extrapolated iterate would raise
+//! the total potential, which plain alternation never does.
 
 /// Anderson acceleration with a history of `depth` differences, for vectors of one length.
 /// All work vectors are allocated once.

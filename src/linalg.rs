@@ -280,28 +280,22 @@ pub enum Preconditioner<'a> {
 }
 
 /// Solves A x = b by preconditioned conjugate gradients from the initial guess in `x`,
-/// until ‖b − A x‖₂ ≤ `relative_tolerance`·‖b‖₂ or `max_iterations`. Every iterate lowers
-/// the energy ½xᵀAx − bᵀx below that of the initial guess, so a warm start never makes the
-/// staggered energy rise.
+/// until the preconditioned residual z = M⁻¹(b − A x), the correction the preconditioner
+/// predicts, is at most `tolerance` at every entry, or `max_iterations`. The test is in the
+/// max norm of the unknowns themselves, so it bounds the error per node rather than an
+/// average over the mesh. Every iterate lowers the energy ½xᵀAx − bᵀx below that of the
+/// initial guess, so a warm start never makes the staggered energy rise.
 pub fn conjugate_gradient(
     system: &mut SpdSystem,
     b: &[f64],
     x: &mut [f64],
     preconditioner: Preconditioner<'_>,
-    relative_tolerance: f64,
+    tolerance: f64,
     max_iterations: usize,
     work: &mut CgWorkspace,
 ) -> CgOutcome {
     let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-    let b_norm = dot(b, b).sqrt();
-    if b_norm == 0.0 {
-        x.iter_mut().for_each(|v| *v = 0.0);
-        return CgOutcome {
-            iterations: 0,
-            converged: true,
-        };
-    }
-    let target = relative_tolerance * b_norm;
+    let max_abs = |a: &[f64]| a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let CgWorkspace { r, z, p, q } = work;
     system.multiply(x, r);
     for (ri, bi) in r.iter_mut().zip(b) {
@@ -319,13 +313,13 @@ pub fn conjugate_gradient(
         }
     };
     let mut iterations = 0;
-    if dot(r, r).sqrt() <= target {
+    apply(system, r, z);
+    if max_abs(z) <= tolerance {
         return CgOutcome {
             iterations,
             converged: true,
         };
     }
-    apply(system, r, z);
     p.copy_from_slice(z);
     let mut rz = dot(r, z);
     while iterations < max_iterations {
@@ -340,13 +334,13 @@ pub fn conjugate_gradient(
             *xi += alpha * pi;
             *ri -= alpha * qi;
         }
-        if dot(r, r).sqrt() <= target {
+        apply(system, r, z);
+        if max_abs(z) <= tolerance {
             return CgOutcome {
                 iterations,
                 converged: true,
             };
         }
-        apply(system, r, z);
         let rz_next = dot(r, z);
         let beta = rz_next / rz;
         rz = rz_next;
@@ -390,5 +384,85 @@ mod tests {
             assert!((x - t).abs() < 1e-13);
         }
         assert!(sys.position(0, 5).is_none());
+    }
+
+    /// A 2D Laplacian plus a mass-like shift, assembled from "elements" of grid edges.
+    fn grid_system(n: usize, shift: f64) -> SpdSystem {
+        let id = |i: usize, j: usize| j * n + i;
+        let mut edges = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                if i + 1 < n {
+                    edges.push([id(i, j), id(i + 1, j)]);
+                }
+                if j + 1 < n {
+                    edges.push([id(i, j), id(i, j + 1)]);
+                }
+            }
+        }
+        let mut sys =
+            SpdSystem::from_elements("grid", n * n, edges.iter().map(|e| &e[..])).unwrap();
+        for e in &edges {
+            for (p, q, v) in [(e[0], e[0], 1.0), (e[1], e[1], 1.0), (e[1], e[0], -1.0)] {
+                let k = sys.position(p, q).unwrap();
+                sys.values_mut()[k] += v;
+            }
+        }
+        for i in 0..n * n {
+            let k = sys.position(i, i).unwrap();
+            sys.values_mut()[k] += shift;
+        }
+        sys
+    }
+
+    #[test]
+    fn conjugate_gradients_meet_the_max_norm_tolerance() {
+        let n = 30;
+        let mut sys = grid_system(n, 0.5);
+        let x_true: Vec<f64> = (0..n * n).map(|k| (k as f64 * 0.37).cos()).collect();
+        let mut b = vec![0.0; n * n];
+        sys.multiply(&x_true, &mut b);
+        let mut inverse_diagonal = vec![0.0; n * n];
+        sys.diagonal(&mut inverse_diagonal);
+        inverse_diagonal.iter_mut().for_each(|d| *d = 1.0 / *d);
+        let mut work = CgWorkspace::new(n * n);
+        for tolerance in [1e-6, 1e-10] {
+            let mut x = vec![0.0; n * n];
+            let outcome = conjugate_gradient(
+                &mut sys,
+                &b,
+                &mut x,
+                Preconditioner::Jacobi(&inverse_diagonal),
+                tolerance,
+                1000,
+                &mut work,
+            );
+            assert!(outcome.converged);
+            // With a shift of 0.5 against a diagonal of at most 4.5, the Jacobi-scaled
+            // operator has its spectrum in [0.1, 2), so the error is at most ten times the
+            // last predicted correction.
+            let error = x
+                .iter()
+                .zip(&x_true)
+                .map(|(a, t)| (a - t).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                error < 10.0 * tolerance,
+                "tolerance {tolerance}: error {error}"
+            );
+        }
+        // With the exact factor as preconditioner one iteration suffices.
+        sys.factorize().unwrap();
+        let mut x = vec![0.0; n * n];
+        let outcome = conjugate_gradient(
+            &mut sys,
+            &b,
+            &mut x,
+            Preconditioner::LastFactor,
+            1e-12,
+            10,
+            &mut work,
+        );
+        assert!(outcome.converged && outcome.iterations <= 2, "{outcome:?}");
     }
 }

@@ -28,14 +28,16 @@ pub enum SolverError {
 /// Marks a local unknown that the system does not contain (a Dirichlet value).
 const FIXED: u32 = u32::MAX;
 
-/// The relative residual at which the iterative solves stop, as a fraction of the
-/// staggered tolerance ϵ: a relative error δ in u moves s by at most about δ (Ψ is quadratic
-/// in u and s = 1/(1 + 4ℓΨ/G) in the homogeneous case), so solving to 1e-2·ϵ keeps the
-/// linear-solver error a hundred times below what the stopping test can see.
-const LINEAR_TOLERANCE_FRACTION: f64 = 1e-2;
+/// The iterative solves stop when the correction their preconditioner predicts is below
+/// this fraction of the staggered tolerance ϵ at every node: for s in absolute terms, for u
+/// relative to max|u|. A relative error δ in u moves s by at most about δ (Ψ is quadratic in
+/// u, and s = 1/(1 + 4ℓΨ/G) in the homogeneous case), and the preconditioned operators have
+/// condition numbers of order ten or less, so the linear-solver error stays about a hundred
+/// times below what the stopping test can see.
+const LINEAR_TOLERANCE_FRACTION: f64 = 1e-3;
 
-/// Bounds of the relative residual of the iterative solves.
-const LINEAR_TOLERANCE_RANGE: (f64, f64) = (1e-14, 1e-8);
+/// Bounds of that fraction times ϵ.
+const LINEAR_TOLERANCE_RANGE: (f64, f64) = (1e-15, 1e-8);
 
 /// Conjugate-gradient iterations with the lagged elasticity factor before giving up and
 /// refactorising; one such iteration costs one triangular solve pair (about a ninth of a
@@ -102,6 +104,12 @@ pub struct Timings {
     pub phase_solves: usize,
     /// Conjugate-gradient iterations on the phase field.
     pub phase_cg_iterations: usize,
+    /// Staggered iterations whose next iterate Anderson acceleration extrapolated, and times
+    /// its safeguard dropped the history (a growing residual or an untrusted step).
+    pub anderson_steps: usize,
+    pub anderson_restarts: usize,
+    /// Accelerated iterates rejected by the energy safeguard (they raised Π).
+    pub anderson_rejections: usize,
 }
 
 /// Position of the local pair (p, q), p ≥ q, in a packed lower triangle.
@@ -178,12 +186,14 @@ pub struct Staggered {
     /// The driving energy density per element, per metre of thickness (J/m³).
     driving: Vec<f64>,
     timings: Timings,
-    /// Relative residual of the iterative linear solves.
+    /// Accuracy of the iterative linear solves (see [`LINEAR_TOLERANCE_FRACTION`]).
     linear_tolerance: f64,
     /// Anderson acceleration and its iterates (free phase-field unknowns).
     anderson: Option<Anderson>,
     s_iterate: Vec<f64>,
     s_next: Vec<f64>,
+    /// The plain image S(U(x)) of the last accelerated iterate, kept for the safeguard.
+    s_plain: Vec<f64>,
 }
 
 impl Staggered {
@@ -263,13 +273,14 @@ impl Staggered {
             s_work: CgWorkspace::new(ns),
             s_inverse_diagonal: vec![0.0; ns],
             timings: Timings::default(),
-            linear_tolerance: 1e-10,
+            linear_tolerance: 1e-11,
             anderson: match options.acceleration {
                 Acceleration::None => None,
                 Acceleration::Anderson => Some(Anderson::new(ns, options.anderson_depth)),
             },
             s_iterate: vec![0.0; ns],
             s_next: vec![0.0; ns],
+            s_plain: vec![0.0; ns],
             s_previous: s.clone(),
             loads: vec![0.0; 2 * nn],
             driving: vec![0.0; ne],
@@ -364,8 +375,8 @@ impl Staggered {
         }
     }
 
-    /// Sets the relative residual of the iterative linear solves from the staggered
-    /// tolerance ϵ (1e-2·ϵ, within [1e-14, 1e-8]); [`Staggered::minimise`] does this itself.
+    /// Sets the accuracy of the iterative linear solves from the staggered tolerance ϵ
+    /// (1e-3·ϵ, within [1e-15, 1e-8]); [`Staggered::minimise`] does this itself.
     pub fn set_linear_tolerance_for(&mut self, staggered_tolerance: f64) {
         let (lo, hi) = LINEAR_TOLERANCE_RANGE;
         self.linear_tolerance = (LINEAR_TOLERANCE_FRACTION * staggered_tolerance).clamp(lo, hi);
@@ -431,12 +442,13 @@ impl Staggered {
             && !self.refactor_next
             && self.degradation_drift() <= LAGGED_MAX_DRIFT
         {
+            let scale = self.u_unknowns.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let outcome = conjugate_gradient(
                 &mut self.elasticity,
                 &self.u_rhs,
                 &mut self.u_unknowns,
                 Preconditioner::LastFactor,
-                self.linear_tolerance,
+                self.linear_tolerance * scale,
                 LAGGED_MAX_ITERATIONS,
                 &mut self.u_work,
             );
@@ -601,8 +613,29 @@ impl Staggered {
             converged: false,
             stopped: false,
         };
+        // After an accelerated step: the total potential of the plain state it replaced,
+        // which the accelerated iterate must not exceed once its u is known.
+        let mut potential_to_beat: Option<f64> = None;
         while outcome.iterations < criteria.max_iterations {
             self.solve_displacement()?;
+            if let Some(plain) = potential_to_beat.take() {
+                // Energy safeguard: plain alternation never raises Π, so an extrapolated
+                // iterate that does is rejected for the plain one (one extra elasticity
+                // solve), and the history is dropped.
+                if self.total_potential() > plain + 1e-12 * plain.abs() {
+                    self.s_unknowns.copy_from_slice(&self.s_plain);
+                    self.s_iterate.copy_from_slice(&self.s_plain);
+                    for (k, &n) in self.s_free.iter().enumerate() {
+                        self.s[n] = self.s_plain[k];
+                    }
+                    self.s_previous.copy_from_slice(&self.s);
+                    if let Some(anderson) = &mut self.anderson {
+                        anderson.reset();
+                    }
+                    self.timings.anderson_rejections += 1;
+                    self.solve_displacement()?;
+                }
+            }
             self.solve_phase()?;
             outcome.iterations += 1;
             let mut change: f64 = 0.0;
@@ -619,7 +652,15 @@ impl Staggered {
                 break;
             }
             if let Some(anderson) = &mut self.anderson {
-                anderson.step(&self.s_iterate, &self.s_unknowns, &mut self.s_next);
+                let restarts = anderson.restarts;
+                let accelerated =
+                    anderson.step(&self.s_iterate, &self.s_unknowns, &mut self.s_next);
+                self.timings.anderson_restarts += anderson.restarts - restarts;
+                if accelerated {
+                    self.timings.anderson_steps += 1;
+                    potential_to_beat = Some(self.total_potential());
+                    self.s_plain.copy_from_slice(&self.s_unknowns);
+                }
                 self.s_iterate.copy_from_slice(&self.s_next);
                 self.s_unknowns.copy_from_slice(&self.s_next);
                 for (k, &n) in self.s_free.iter().enumerate() {
