@@ -5,8 +5,9 @@
 //! phase field for that u. Plain iteration takes s_{k+1} = G(s_k) and contracts slowly near
 //! the critical load (factor ≈ 0.9). Anderson's method keeps the last m residuals
 //! f_j = G(s_j) − s_j and takes s_{k+1} = G(s_k) − ΔG γ, with γ minimising ‖f_k − ΔF γ‖₂
-//! over the differences of the history. Its fixed points are those of G, so it converges to
-//! the same state. Two safeguards fall back to the plain step and forget the history: here,
+//! over the differences of the history. Its fixed points are those of G. It extrapolates
+//! only in the tail of the iteration, once the residual is small and falling, so that it
+//! converges to the same state as the plain iteration. Two safeguards fall back to the plain step and forget the history: here,
 //! whenever the residual grows; in the solver, whenever an extrapolated iterate would raise
 //! the total potential, which plain alternation never does.
 
@@ -26,6 +27,8 @@ pub struct Anderson {
     previous_g: Vec<f64>,
     previous_norm: f64,
     has_previous: bool,
+    /// Consecutive iterations whose residual fell.
+    decreases: usize,
     /// Orthonormalised copies of the columns (modified Gram–Schmidt workspace).
     q: Vec<Vec<f64>>,
     r: Vec<f64>,
@@ -38,6 +41,17 @@ pub struct Anderson {
 /// A residual may grow by this factor from one iteration to the next before the history is
 /// dropped (the plain step is taken instead).
 const RESTART_GROWTH: f64 = 1.0;
+
+/// Extrapolation starts only after the residual has fallen this many iterations in a row…
+const WARMUP: usize = 2;
+
+/// …and only once max|G(s) − s| is below this. While a crack is still running through the
+/// floe the staggered map is far from linear and its residual rises and falls; there the
+/// plain steps are taken, so that the iteration follows the plain method's path to the same
+/// crack (extrapolating from the first iteration on reached a different crack on one of
+/// eight small test floes). In the tail, where the plain iteration contracts slowly, the
+/// extrapolation is what saves the iterations.
+const ACTIVE_BELOW: f64 = 1e-2;
 
 /// The accelerated step may differ from the plain one by at most this many times the
 /// residual (max norm); beyond that the extrapolation is not trusted.
@@ -57,6 +71,7 @@ impl Anderson {
             previous_g: vec![0.0; n],
             previous_norm: f64::INFINITY,
             has_previous: false,
+            decreases: 0,
             q: vec![vec![0.0; n]; depth],
             r: vec![0.0; depth * depth],
             f: vec![0.0; n],
@@ -71,6 +86,7 @@ impl Anderson {
         self.next_slot = 0;
         self.has_previous = false;
         self.previous_norm = f64::INFINITY;
+        self.decreases = 0;
     }
 
     /// Given the current iterate `x` and its image `g` = G(x), writes the next iterate into
@@ -83,10 +99,14 @@ impl Anderson {
         let norm = self.f.iter().map(|v| v * v).sum::<f64>().sqrt();
         let max_f = self.f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         if self.has_previous && norm > RESTART_GROWTH * self.previous_norm {
-            self.restarts += 1;
+            if self.len > 0 {
+                self.restarts += 1;
+            }
             self.len = 0;
             self.next_slot = 0;
+            self.decreases = 0;
         } else if self.has_previous {
+            self.decreases += 1;
             let slot = self.next_slot;
             for (d, (f, pf)) in self.delta_f[slot]
                 .iter_mut()
@@ -108,7 +128,7 @@ impl Anderson {
         self.previous_norm = norm;
         self.has_previous = true;
         out.copy_from_slice(g);
-        if self.len == 0 {
+        if self.len == 0 || self.decreases < WARMUP || max_f > ACTIVE_BELOW {
             return false;
         }
         // Least squares min ‖f − ΔF γ‖ by modified Gram–Schmidt on the columns in use;
@@ -180,8 +200,9 @@ impl Anderson {
 mod tests {
     use super::*;
 
-    /// The linear map G(x) = A x + b with a contraction A converges in n + 1 accelerated
-    /// steps (Anderson with full depth is equivalent to GMRES on (I − A) x = b).
+    /// The linear map G(x) = A x + b with a contraction A: once the residual is small and
+    /// falling, Anderson with full depth solves it like GMRES on (I − A) x = b, in about
+    /// n + 1 further steps.
     #[test]
     fn accelerates_a_slow_linear_contraction() {
         let n = 4;
@@ -189,29 +210,44 @@ mod tests {
         let b = [1.0, -2.0, 0.5, 3.0];
         let fixed: Vec<f64> = (0..n).map(|i| b[i] / (1.0 - a[i])).collect();
         let map = |x: &[f64]| -> Vec<f64> { (0..n).map(|i| a[i] * x[i] + b[i]).collect() };
-        let mut x = vec![0.0; n];
+        // Start within the active range (residual below 1e-2).
+        let mut x: Vec<f64> = fixed.iter().map(|v| v + 1e-3).collect();
         let mut aa = Anderson::new(n, 5);
         let mut out = vec![0.0; n];
-        for _ in 0..7 {
+        for _ in 0..9 {
             let g = map(&x);
             aa.step(&x, &g, &mut out);
             x.copy_from_slice(&out);
         }
         let err = (0..n).map(|i| (x[i] - fixed[i]).abs()).fold(0.0, f64::max);
-        // Plain iteration would still be 0.95⁷ ≈ 0.7 of the way off after 7 steps.
-        assert!(err < 1e-9, "error {err}");
+        // Plain iteration would still be 1e-3·0.95⁹ ≈ 6e-4 off after 9 steps.
+        assert!(err < 1e-12, "error {err}");
         assert!(aa.accelerated_steps >= 5);
     }
 
     #[test]
-    fn a_growing_residual_restarts_with_the_plain_step() {
-        let mut aa = Anderson::new(2, 3);
-        let mut out = vec![0.0; 2];
-        assert!(!aa.step(&[0.0, 0.0], &[1.0, 1.0], &mut out));
-        assert_eq!(out, vec![1.0, 1.0]);
-        // The residual grows from √2 to 2√2: plain step, history dropped.
-        assert!(!aa.step(&[1.0, 1.0], &[3.0, 3.0], &mut out));
-        assert_eq!(out, vec![3.0, 3.0]);
+    fn a_large_or_growing_residual_takes_the_plain_step() {
+        let mut aa = Anderson::new(1, 3);
+        let mut out = vec![0.0];
+        // A residual above the active range: plain steps only, however it falls.
+        for (x, g) in [(0.0, 1.0), (1.0, 1.5), (1.5, 1.75), (1.75, 1.875)] {
+            assert!(!aa.step(&[x], &[g], &mut out));
+            assert_eq!(out, vec![g]);
+        }
+        // Falling residuals below 1e-2 are extrapolated …
+        let mut aa = Anderson::new(1, 3);
+        let map = |x: f64| 0.5 * x + 1.0;
+        let mut x = 2.0 - 8e-3;
+        let mut accelerated = false;
+        for _ in 0..4 {
+            accelerated |= aa.step(&[x], &[map(x)], &mut out);
+            x = out[0];
+        }
+        assert!(accelerated);
+        assert!((x - 2.0).abs() < 1e-12);
+        // … and a growing one drops the history and takes the plain step.
+        assert!(!aa.step(&[x], &[x + 5e-3], &mut out));
+        assert_eq!(out, vec![x + 5e-3]);
         assert_eq!(aa.restarts, 1);
     }
 }

@@ -157,26 +157,38 @@ fn critical_loads_agree_with_the_plain_ramp() {
 }
 
 #[test]
-fn a_cracking_random_floe_under_tension_reaches_the_same_crack() {
-    // The case where plain iteration is slowest: a crack runs through the floe.
-    let c = small_floe(&[
-        "thickness.kind=dfn",
-        "thickness.seed=2",
-        "loading.kind=tension",
-        "loading.displacement=1.5e-3",
-        "solver.tolerance=1e-9",
-    ]);
-    let (reference, s_ref, _) = run(&plain(c.clone()));
-    let (report, s, _) = run(&fast(c, Search::Ramp));
-    assert!(
-        reference.steps[0].min_phase < 0.1,
-        "the reference did not crack"
-    );
-    assert_eq!(reference.fractured, report.fractured);
-    // ϵ = 1e-9 and ρ ≤ 0.999 in the cracking phase: within 1e-6.
-    assert!(
-        max_difference(&s, &s_ref) < 1e-5,
-        "s differs by {}",
-        max_difference(&s, &s_ref)
-    );
+fn cracking_random_floes_under_tension_reach_the_same_cracks() {
+    // The case where plain iteration is slowest and the energy has several stationary
+    // states: cracks run through the floes. Extrapolating from the first iteration on
+    // reached a different crack on seed 3 (reaction 3e-4 lower); the accelerated iteration
+    // must follow the plain one to the same state on all eight. ϵ = 1e-9 with contraction
+    // factors up to 0.999 in the tail leaves the two within 1e-6.
+    for seed in 1..=8 {
+        let seed_key = format!("thickness.seed={seed}");
+        let c = small_floe(&[
+            "thickness.kind=dfn",
+            &seed_key,
+            "loading.kind=tension",
+            "loading.displacement=2e-3",
+            "solver.tolerance=1e-9",
+        ]);
+        let (reference, s_ref, _) = run(&plain(c.clone()));
+        let (report, s, _) = run(&fast(c, Search::Ramp));
+        assert!(
+            reference.steps[0].min_phase < 0.1,
+            "seed {seed}: the reference did not crack"
+        );
+        assert_eq!(reference.fractured, report.fractured, "seed {seed}");
+        let ds = max_difference(&s, &s_ref);
+        assert!(ds < 1e-6, "seed {seed}: s differs by {ds}");
+        let (r, r_ref) = (report.steps[0].reaction, reference.steps[0].reaction);
+        assert!(
+            (r - r_ref).abs() < 1e-6 * r_ref.abs(),
+            "seed {seed}: reaction {r} vs {r_ref}"
+        );
+        assert!(
+            report.steps[0].iterations < reference.steps[0].iterations,
+            "seed {seed}"
+        );
+    }
 }
