@@ -474,6 +474,18 @@ pub struct ConfigSource {
 }
 
 impl ConfigSource {
+    /// The name and text of a configuration file (`None` for no file), or an error naming
+    /// the file that cannot be read.
+    pub fn read_file(path: Option<&Path>) -> Result<Option<(String, String)>, ConfigError> {
+        let Some(p) = path else { return Ok(None) };
+        let text = std::fs::read_to_string(p).map_err(|e| ConfigError {
+            key: None,
+            location: Some(p.display().to_string()),
+            message: format!("cannot read the configuration file: {e}"),
+        })?;
+        Ok(Some((p.display().to_string(), text)))
+    }
+
     /// Points an error at the override or the file line that set its key.
     fn locate(&self, mut error: ConfigError) -> ConfigError {
         if error.location.is_some() {
@@ -510,19 +522,8 @@ impl Config {
     /// Reads a configuration file (or the defaults when `path` is `None`), applies the
     /// `--set` overrides, resolves the defaults that depend on other keys and validates it.
     pub fn load(path: Option<&Path>, overrides: &[String]) -> Result<Config, ConfigError> {
-        let file = match path {
-            Some(p) => {
-                let text = std::fs::read_to_string(p).map_err(|e| ConfigError {
-                    key: None,
-                    location: Some(p.display().to_string()),
-                    message: format!("cannot read the configuration file: {e}"),
-                })?;
-                Some((p.display().to_string(), text))
-            }
-            None => None,
-        };
         let source = ConfigSource {
-            file,
+            file: ConfigSource::read_file(path)?,
             overrides: overrides.to_vec(),
         };
         Config::from_source(&source)

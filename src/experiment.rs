@@ -7,7 +7,7 @@ use crate::fem::Elements;
 use crate::loading::{BoundaryConditions, boundary_conditions, traction_loads};
 use crate::material::Material;
 use crate::mesh::{BoundaryTag, Mesh};
-use crate::solver::{SolverError, SolverOptions, Staggered, StopCriteria, Timings};
+use crate::solver::{Outcome, SolverError, SolverOptions, Staggered, StopCriteria, Timings};
 use crate::thickness::{Segment, ThicknessField};
 use serde::Serialize;
 use std::time::Instant;
@@ -312,21 +312,34 @@ impl Floe {
         };
         let early = self.config.solver.early_stop;
         let outcome = self.solver.minimise(criteria, |s| early && broken(s))?;
+        let fractured = broken(&self.solver);
+        Ok(self.record(Some(load), &outcome, load * height, fractured, started))
+    }
+
+    /// The record of a load step that has just ended, from the solver's state.
+    fn record(
+        &self,
+        load: Option<f64>,
+        outcome: &Outcome,
+        reaction: f64,
+        fractured: bool,
+        started: Instant,
+    ) -> StepRecord {
         let (min_phase, max_phase) = self.solver.phase_range();
-        Ok(StepRecord {
-            load: Some(load),
+        StepRecord {
+            load,
             iterations: outcome.iterations,
             converged: outcome.converged,
             max_phase_change: outcome.max_phase_change,
             min_phase,
             max_phase,
             max_displacement: self.solver.max_displacement(),
-            reaction: load * height,
+            reaction,
             elastic_energy: self.solver.elastic_energy(),
             surface_energy: self.solver.surface_energy(),
-            fractured: broken(&self.solver),
+            fractured,
             seconds: started.elapsed().as_secs_f64(),
-        })
+        }
     }
 
     fn displacement_step(
@@ -341,25 +354,12 @@ impl Floe {
         let intact = sign * self.solver.reaction(&self.boundary.loaded_dofs);
         *intact_reaction = Some(intact);
         let outcome = self.solver.minimise(criteria, |_| false)?;
-        let (min_phase, max_phase) = self.solver.phase_range();
+        let min_phase = self.solver.phase_range().0;
         let reaction = sign * self.solver.reaction(&self.boundary.loaded_dofs);
         let f = &self.config.fracture;
         let fractured =
             min_phase < f.min_phase && reaction.abs() < f.residual_fraction * intact.abs();
-        Ok(StepRecord {
-            load: None,
-            iterations: outcome.iterations,
-            converged: outcome.converged,
-            max_phase_change: outcome.max_phase_change,
-            min_phase,
-            max_phase,
-            max_displacement: self.solver.max_displacement(),
-            reaction,
-            elastic_energy: self.solver.elastic_energy(),
-            surface_energy: self.solver.surface_energy(),
-            fractured,
-            seconds: started.elapsed().as_secs_f64(),
-        })
+        Ok(self.record(None, &outcome, reaction, fractured, started))
     }
 
     /// The mesh's size figures.

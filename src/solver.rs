@@ -215,17 +215,7 @@ impl Staggered {
         let u_local: Vec<[usize; 6]> = mesh
             .triangles
             .iter()
-            .map(|t| {
-                let d = [
-                    2 * t[0],
-                    2 * t[0] + 1,
-                    2 * t[1],
-                    2 * t[1] + 1,
-                    2 * t[2],
-                    2 * t[2] + 1,
-                ];
-                d.map(|k| unknown(&u_index, k))
-            })
+            .map(|t| local_dofs(t).map(|k| unknown(&u_index, k)))
             .collect();
         let elasticity =
             SpdSystem::from_elements("elasticity", u_free.len(), u_local.iter().map(|d| &d[..]))?;

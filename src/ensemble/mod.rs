@@ -147,17 +147,7 @@ impl fmt::Display for Variant {
 /// [`Config::load`], except that `thickness.kind` is `"dfn"` (the paper's random network)
 /// unless the file or an override sets it.
 pub fn ensemble_config(path: Option<&Path>, overrides: &[String]) -> Result<Config, ConfigError> {
-    let file = match path {
-        Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| ConfigError {
-                key: None,
-                location: Some(p.display().to_string()),
-                message: format!("cannot read the configuration file: {e}"),
-            })?;
-            Some((p.display().to_string(), text))
-        }
-        None => None,
-    };
+    let file = ConfigSource::read_file(path)?;
     let file_sets_kind = file.as_ref().is_some_and(|(_, text)| {
         text.parse::<toml::Table>().is_ok_and(|t| {
             t.get("thickness")
