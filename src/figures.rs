@@ -218,6 +218,9 @@ pub struct FloePicture {
     pub thickness_model: String,
     /// The result, e.g. "fractured" or "critical load 60 kN/m".
     pub outcome: String,
+    /// Whether the fields are those of a traction step whose iterations `solver.early_stop`
+    /// ended as soon as the fracture test held (the crack is then still opening).
+    pub early_stop: bool,
 }
 
 impl FloePicture {
@@ -236,6 +239,10 @@ impl FloePicture {
             loading: loading_label(config, report.steps.last().and_then(|s| s.load)),
             thickness_model: thickness_label(config),
             outcome: outcome_label(report),
+            early_stop: report
+                .steps
+                .last()
+                .is_some_and(|s| s.load.is_some() && s.fractured && !s.converged),
         }
     }
 }
@@ -657,10 +664,16 @@ pub fn write_thickness_png(path: &Path, picture: &FloePicture) -> Result<(), Fig
 pub fn write_phase_png(path: &Path, picture: &FloePicture) -> Result<(), FigureError> {
     render_png(path, FIGURE_SIZE, |root| {
         let (panel, bar) = root.split_horizontally(FIGURE_SIZE.0 - BAR_PX);
-        let caption = [
+        let mut caption = vec![
             format!("Phase field s: {}, {}", picture.loading, picture.outcome),
             format!("thickness: {}", picture.thickness_model),
         ];
+        if picture.early_stop {
+            caption.push(
+                "state when the fracture test held (early stop): the crack is still opening"
+                    .to_string(),
+            );
+        }
         let (rows, _) = draw_floe_panel(&panel, picture, Field::Phase, &caption, single_fonts())?;
         draw_colour_bar(
             root,
@@ -1026,6 +1039,7 @@ mod tests {
             loading: String::new(),
             thickness_model: String::new(),
             outcome: String::new(),
+            early_stop: false,
         };
         let raster = Raster::of_mesh(&picture.mesh, 160, 160);
         let arrows = displacement_arrows(&raster, &picture, [100.0, 100.0]);
