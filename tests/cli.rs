@@ -3,35 +3,15 @@
 
 use serde_json::Value;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn floecrack(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_floecrack"))
-        .args(args)
-        .output()
-        .expect("the floecrack binary runs")
-}
-
-/// A small random floe under a traction ramp: seconds to run, still cracks.
-const SMALL: [&str; 12] = [
-    "--set",
-    "mesh.nx=20",
-    "--set",
-    "mesh.ny=20",
-    "--set",
-    "thickness.kind=dfn",
-    "--set",
-    "thickness.seed=3",
-    "--set",
-    "loading.step=10000",
-    "--set",
-    "solver.tolerance=1e-5",
-];
+mod common;
+use common::{SMALL_RAMP, floecrack};
 
 fn run_small(out: &Path, extra: &[&str]) -> Output {
     let mut args = vec!["run", "--out", out.to_str().unwrap()];
     args.extend_from_slice(extra);
-    args.extend_from_slice(&SMALL);
+    args.extend_from_slice(&SMALL_RAMP);
     floecrack(&args)
 }
 

@@ -5,14 +5,10 @@
 use floecrack::figures::{phase_colour, thickness_colour};
 use serde_json::Value;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn floecrack(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_floecrack"))
-        .args(args)
-        .output()
-        .expect("the floecrack binary runs")
-}
+mod common;
+use common::{SMALL_RAMP, floecrack};
 
 fn succeeds(output: &Output) {
     assert!(
@@ -22,22 +18,6 @@ fn succeeds(output: &Output) {
         String::from_utf8_lossy(&output.stderr)
     );
 }
-
-/// A small random floe under a traction ramp that breaks within a few load steps.
-const RAMP: [&str; 12] = [
-    "--set",
-    "mesh.nx=20",
-    "--set",
-    "mesh.ny=20",
-    "--set",
-    "thickness.kind=dfn",
-    "--set",
-    "thickness.seed=3",
-    "--set",
-    "loading.step=10000",
-    "--set",
-    "solver.tolerance=1e-5",
-];
 
 /// A small random floe under tension: one load step, a fraction of a second.
 const TENSION: [&str; 8] = [
@@ -135,7 +115,7 @@ fn read_vtu(path: &Path) -> VtuContents {
 fn step_series_reads_back_and_its_collection_lists_every_step_by_load() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let out = dir.path().join("ramp");
-    succeeds(&run_into(&out, &RAMP, &["--fields", "steps"]));
+    succeeds(&run_into(&out, &SMALL_RAMP, &["--fields", "steps"]));
     let summary = read_json(&out.join("summary.json"));
     let loads: Vec<f64> = summary["steps"]
         .as_array()
@@ -199,7 +179,7 @@ fn step_series_reads_back_and_its_collection_lists_every_step_by_load() {
 fn pictures_are_png_images_of_the_fields() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let out = dir.path().join("ramp");
-    succeeds(&run_into(&out, &RAMP, &["--fields", "none"]));
+    succeeds(&run_into(&out, &SMALL_RAMP, &["--fields", "none"]));
     for name in ["thickness.png", "phase.png", "ramp.png"] {
         let (w, h, pixels) = read_png(&out.join(name));
         assert_eq!((w, h), (800, 700), "{name}");

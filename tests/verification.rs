@@ -117,6 +117,17 @@ fn crack_profile_converges_and_costs_match_model() {
     assert!(many < 0.5 * few);
 }
 
+/// Both displacement components of every boundary node held at `exact`.
+fn boundary_values(mesh: &Mesh, exact: impl Fn([f64; 2]) -> [f64; 2]) -> Vec<(usize, f64)> {
+    mesh.boundary_nodes()
+        .into_iter()
+        .flat_map(|n| {
+            let u = exact(mesh.nodes[n]);
+            [(2 * n, u[0]), (2 * n + 1, u[1])]
+        })
+        .collect()
+}
+
 #[test]
 fn patch_test_reproduces_linear_fields() {
     for diagonal in [Diagonal::Right, Diagonal::Left] {
@@ -127,14 +138,7 @@ fn patch_test_reproduces_linear_fields() {
                 -5e-4 + 1e-4 * x[0] + 4e-4 * x[1],
             ]
         };
-        let fixed: Vec<(usize, f64)> = mesh
-            .boundary_nodes()
-            .into_iter()
-            .flat_map(|n| {
-                let u = exact(mesh.nodes[n]);
-                [(2 * n, u[0]), (2 * n + 1, u[1])]
-            })
-            .collect();
+        let fixed = boundary_values(&mesh, exact);
         let nodes = mesh.nodes.clone();
         let material = Material::from_config(&MaterialConfig::default());
         let mut solver = solver_on(
@@ -193,14 +197,7 @@ fn manufactured_errors(n: usize) -> (f64, f64) {
         ]
     };
     let mesh = Mesh::rectangle(1.0, 1.0, n, n, Diagonal::Right);
-    let fixed: Vec<(usize, f64)> = mesh
-        .boundary_nodes()
-        .into_iter()
-        .flat_map(|k| {
-            let u = exact(mesh.nodes[k]);
-            [(2 * k, u[0]), (2 * k + 1, u[1])]
-        })
-        .collect();
+    let fixed = boundary_values(&mesh, exact);
     let loads = body_force_loads(&mesh, force);
     let copy = mesh.clone();
     let mut solver = solver_on(
