@@ -5,8 +5,6 @@
 use crate::config::{Config, ConfigError, ConfigSource, LoadingKind, ThicknessKind};
 use crate::ensemble::{self, Ensemble, EnsembleError};
 use crate::experiment::Floe;
-use crate::loading::traction_loads;
-use crate::mesh::BoundaryTag;
 use crate::solver::{SolverError, Timings};
 use serde::Serialize;
 use std::time::Instant;
@@ -105,14 +103,13 @@ pub fn bench_mesh(base: &Config, n: usize, iterations: usize) -> Result<MeshBenc
     let mut floe = Floe::new(&config)?;
     let solver = floe.solver_mut();
     solver.set_linear_tolerance_for(config.solver.tolerance);
-    let loads = traction_loads(solver.mesh(), BoundaryTag::Left, 50e3, [-1.0, 0.0]);
-    solver.set_loads(&loads);
+    // The paper's problem carries the unit traction: the load factor is L in N/m.
+    solver.set_load_factor(50e3);
     for _ in 0..3 {
         solver.solve_displacement()?;
         solver.solve_phase()?;
     }
-    let loads: Vec<f64> = loads.iter().map(|f| f * 1.1).collect();
-    solver.set_loads(&loads);
+    solver.set_load_factor(55e3);
     let mut parts: [Vec<f64>; 6] = Default::default();
     let mut cpu = Vec::with_capacity(iterations);
     for _ in 0..iterations {

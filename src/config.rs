@@ -6,6 +6,12 @@
 //! [`Config::resolve`] every optional field holds the value the run will use, so writing the
 //! resolved configuration back out reproduces the run exactly.
 
+pub use crate::material::{Lame, PsiForm};
+pub use crate::mesh::Diagonal;
+pub use crate::problem::{PhaseBoundary, PhaseMass};
+pub use crate::protocols::{Search, StartFrom};
+pub use crate::solver::{Acceleration, ElasticitySolver, PhaseSolver};
+pub use crate::thickness::Sampling;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
@@ -86,16 +92,6 @@ impl Default for FloeConfig {
     }
 }
 
-/// Which diagonal splits every square of the structured mesh (MODEL.md, Discretisation).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Diagonal {
-    /// From each square's lower-left to its upper-right corner (FEniCS "right", the paper's mesh).
-    Right,
-    /// From each square's upper-left to its lower-right corner: the mirror image of `Right`.
-    Left,
-}
-
 /// The structured mesh: `nx` × `ny` squares, each split in two triangles.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -113,26 +109,6 @@ impl Default for MeshConfig {
             diagonal: Diagonal::Right,
         }
     }
-}
-
-/// How the Lamé parameters follow from E and ν (MODEL.md, Unknowns and energy).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Lame {
-    /// Paper eq. 8 literally (the plane-strain λ).
-    Paper,
-    /// λ replaced by 2λμ/(λ+2μ) = h·Eν/(1−ν²).
-    PlaneStress,
-}
-
-/// Which energy density drives the phase field (MODEL.md, Unknowns and energy).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum PsiForm {
-    /// Ψ = ½σ:ε = ½λ tr(ε)² + μ ε:ε, consistent with eqs. 1 and 6.
-    Consistent,
-    /// Paper eq. 2 as printed: ½[λ tr(ε)² + μ tr(ε²)]; drives the phase field only.
-    PaperLiteral,
 }
 
 /// Elastic and fracture constants (MODEL.md).
@@ -155,15 +131,29 @@ pub struct MaterialConfig {
 
 impl Default for MaterialConfig {
     fn default() -> Self {
+        use crate::material::*;
         MaterialConfig {
-            youngs_modulus: 9e9,
-            poisson_ratio: 0.3,
-            toughness: 10.0,
-            length_scale: 1.0,
-            residual_stiffness: 1e-6,
+            youngs_modulus: PAPER_YOUNGS_MODULUS,
+            poisson_ratio: PAPER_POISSON_RATIO,
+            toughness: PAPER_TOUGHNESS,
+            length_scale: PAPER_LENGTH_SCALE,
+            residual_stiffness: PAPER_RESIDUAL_STIFFNESS,
             lame: Lame::Paper,
             psi: PsiForm::Consistent,
         }
+    }
+}
+
+impl From<&MaterialConfig> for crate::material::Material {
+    /// The material a `[material]` table describes.
+    fn from(m: &MaterialConfig) -> Self {
+        let mut material =
+            crate::material::Material::new(m.youngs_modulus, m.poisson_ratio, m.lame);
+        material.toughness = m.toughness;
+        material.length_scale = m.length_scale;
+        material.residual_stiffness = m.residual_stiffness;
+        material.psi = m.psi;
+        material
     }
 }
 
@@ -175,16 +165,6 @@ pub enum ThicknessKind {
     Line,
     Dfn,
     Segments,
-}
-
-/// Where the thickness is sampled (MODEL.md, Discretisation).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Sampling {
-    /// The nodal P1 interpolant (the authors' code).
-    Nodal,
-    /// Evaluated at the points of a degree-4 quadrature rule.
-    Quadrature,
 }
 
 /// One explicit thin-ice segment: endpoints in metres, thickness along it in metres.
@@ -239,9 +219,9 @@ impl Default for ThicknessConfig {
         ThicknessConfig {
             kind: ThicknessKind::Uniform,
             value: 1.0,
-            floor: 1e-3,
-            mollifier_width: 5.0,
-            mollifier_spread: 5.0,
+            floor: crate::thickness::DEFAULT_FLOOR,
+            mollifier_width: crate::thickness::PAPER_MOLLIFIER_WIDTH,
+            mollifier_spread: crate::thickness::PAPER_MOLLIFIER_SPREAD,
             sampling: Sampling::Nodal,
             height: 0.2,
             center: None,
@@ -321,55 +301,16 @@ pub struct LoadingConfig {
 
 impl Default for LoadingConfig {
     fn default() -> Self {
+        let ramp = crate::protocols::RampOptions::default();
         LoadingConfig {
             kind: LoadingKind::TractionRamp,
             displacement: None,
-            start: 5000.0,
-            step: 5000.0,
-            max: 100_000.0,
-            search: Search::Ramp,
+            start: ramp.start,
+            step: ramp.step,
+            max: ramp.max,
+            search: ramp.search,
         }
     }
-}
-
-/// How the traction ramp looks for the critical load (the first load of start + k·step at
-/// which the floe breaks).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Search {
-    /// Every load in turn, each step starting from the previous one (the paper).
-    Ramp,
-    /// Bisection over the ramp's loads, each probe starting from the state of the highest
-    /// load known to hold.
-    Bisect,
-}
-
-/// How each load step starts (MODEL.md, Staggered minimisation).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum StartFrom {
-    /// From the previous step's (u, s).
-    Continue,
-    /// From s = 1 (Algorithm 1 literally).
-    Reset,
-}
-
-/// The phase-field boundary condition.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum PhaseBoundary {
-    /// s = 1 on all of ∂Ω (eqs. 5b, 7b).
-    Dirichlet,
-    /// ∇s·n = 0.
-    Natural,
-}
-
-/// The mass term of the phase-field equation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum PhaseMass {
-    Consistent,
-    Lumped,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -396,50 +337,22 @@ pub struct SolverConfig {
 
 impl Default for SolverConfig {
     fn default() -> Self {
+        let ramp = crate::protocols::RampOptions::default();
+        let model = crate::problem::ModelOptions::default();
+        let solver = crate::solver::SolverOptions::default();
         SolverConfig {
-            tolerance: 1e-6,
-            max_iterations: 5000,
-            start: StartFrom::Continue,
-            early_stop: true,
-            phase_bc: PhaseBoundary::Dirichlet,
-            phase_mass: PhaseMass::Consistent,
-            elasticity_solver: ElasticitySolver::Reuse,
-            phase_solver: PhaseSolver::Cg,
-            acceleration: Acceleration::Anderson,
-            anderson_depth: 5,
+            tolerance: ramp.criteria.tolerance,
+            max_iterations: ramp.criteria.max_iterations,
+            start: ramp.start_from,
+            early_stop: ramp.early_stop,
+            phase_bc: model.phase_boundary,
+            phase_mass: model.phase_mass,
+            elasticity_solver: solver.elasticity,
+            phase_solver: solver.phase,
+            acceleration: solver.acceleration,
+            anderson_depth: solver.anderson_depth,
         }
     }
-}
-
-/// Acceleration of the staggered iteration.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Acceleration {
-    /// Plain alternation (Algorithm 1).
-    None,
-    /// Anderson acceleration on the phase field, with a fall-back to the plain step.
-    Anderson,
-}
-
-/// The linear solver of the elasticity half-step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ElasticitySolver {
-    /// A fresh sparse Cholesky factorisation every iteration.
-    Direct,
-    /// Conjugate gradients preconditioned by the last Cholesky factor, warm-started from the
-    /// last u; the matrix is refactorised only when that stops converging fast.
-    Reuse,
-}
-
-/// The linear solver of the phase-field half-step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum PhaseSolver {
-    /// A fresh sparse Cholesky factorisation every iteration.
-    Direct,
-    /// Jacobi-preconditioned conjugate gradients warm-started from the last s.
-    Cg,
 }
 
 /// The tests of complete fracture (MODEL.md, Critical stress).
@@ -456,10 +369,12 @@ pub struct FractureConfig {
 
 impl Default for FractureConfig {
     fn default() -> Self {
+        let traction = crate::protocols::RampOptions::default().fracture;
+        let displacement = crate::protocols::DisplacementFracture::default();
         FractureConfig {
-            min_phase: 1e-3,
-            min_displacement: 1.0,
-            residual_fraction: 0.1,
+            min_phase: traction.min_phase,
+            min_displacement: traction.min_displacement,
+            residual_fraction: displacement.residual_fraction,
         }
     }
 }
@@ -566,19 +481,16 @@ impl Config {
 
     /// Fills every optional key with the value the run will use.
     pub fn resolve(&mut self) {
+        let (center, length) = (self.line_center(), self.line_length());
         let t = &mut self.thickness;
-        t.center
-            .get_or_insert([self.floe.width / 2.0, self.floe.height / 2.0]);
-        t.length.get_or_insert(self.floe.height);
+        t.center.get_or_insert(center);
+        t.length.get_or_insert(length);
         t.height_range.get_or_insert([0.0, t.value]);
-        let default_d = match self.loading.kind {
-            LoadingKind::Shear => 5e-2,
-            _ => 5e-3,
-        };
-        self.loading.displacement.get_or_insert(default_d);
+        self.loading.displacement = Some(self.displacement());
     }
 
-    /// The prescribed displacement magnitude D in m (after [`Config::resolve`]).
+    /// The prescribed displacement magnitude D in m: `loading.displacement`, or by default
+    /// 5e-3 m (5e-2 m for shear), the paper's D and D̄.
     pub fn displacement(&self) -> f64 {
         self.loading
             .displacement
@@ -586,6 +498,19 @@ impl Config {
                 LoadingKind::Shear => 5e-2,
                 _ => 5e-3,
             })
+    }
+
+    /// The centre of a `line` thickness: `thickness.center`, or the floe's centre.
+    pub fn line_center(&self) -> [f64; 2] {
+        self.thickness
+            .center
+            .unwrap_or([self.floe.width / 2.0, self.floe.height / 2.0])
+    }
+
+    /// The length of a `line` thickness: `thickness.length`, or the floe's height (a
+    /// vertical line then spans the floe).
+    pub fn line_length(&self) -> f64 {
+        self.thickness.length.unwrap_or(self.floe.height)
     }
 
     /// Checks ranges; the error names the key and the value.

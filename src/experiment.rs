@@ -1,38 +1,21 @@
-//! One floe, end to end: a displacement-loaded run (eqs. 11, 12) or the traction ramp of
-//! section 3.3 (eq. 13) with the paper's test of complete fracture (MODEL.md, Critical
-//! stress).
+//! The paper's experiments from a configuration: the floe of `[floe]`, `[mesh]` and
+//! `[thickness]` as a [`Problem`] with the right edge held and the left edge loaded (MODEL.md,
+//! Boundary conditions), run by a protocol of [`crate::protocols`]: a displacement-loaded
+//! run (eqs. 11, 12) or the traction ramp of section 3.3 (eq. 13).
 
-use crate::config::{Config, LoadingKind, Search, StartFrom};
+use crate::config::{Config, LoadingKind, RightEdge, ThicknessKind};
 use crate::fem::Elements;
-use crate::loading::{BoundaryConditions, boundary_conditions, traction_loads};
 use crate::material::Material;
-use crate::mesh::{BoundaryTag, Mesh};
-use crate::solver::{Outcome, SolverError, SolverOptions, Staggered, StopCriteria, Timings};
-use crate::thickness::{Segment, ThicknessField};
+use crate::mesh::Mesh;
+use crate::post;
+use crate::problem::{Component, Dirichlet, Load, ModelOptions, Problem};
+use crate::protocols::{self, DisplacementFracture, RampOptions, TractionFracture};
+use crate::solver::{SolverError, SolverOptions, Staggered, StopCriteria, Timings};
+use crate::thickness::{Network, Segment, Thickness, ThicknessField};
 use serde::Serialize;
 use std::time::Instant;
 
-/// What one load step did (a line of `summary.json`'s `steps`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct StepRecord {
-    /// The traction L, N/m; `None` for displacement loading.
-    pub load: Option<f64>,
-    pub iterations: usize,
-    pub converged: bool,
-    pub max_phase_change: f64,
-    pub min_phase: f64,
-    pub max_phase: f64,
-    /// max over nodes of |u|, m.
-    pub max_displacement: f64,
-    /// Total force on the loaded edge in the loaded direction, N.
-    pub reaction: f64,
-    /// J.
-    pub elastic_energy: f64,
-    /// J.
-    pub surface_energy: f64,
-    pub fractured: bool,
-    pub seconds: f64,
-}
+pub use crate::protocols::StepRecord;
 
 /// The mesh of a run, as reported.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -95,11 +78,126 @@ pub struct RunReport {
     pub timings: Timings,
 }
 
-/// A floe set up for a run: the mesh, thickness, both systems and the boundary conditions.
+/// The floe a configuration describes, as a problem, and the weights of the force a run
+/// reports as its `reaction` (the loaded edge, in the loaded direction).
+pub struct PaperProblem {
+    pub problem: Problem,
+    pub probe: Vec<f64>,
+}
+
+/// The thickness field of a configuration (after [`Config::resolve`]).
+pub fn thickness_field(config: &Config) -> ThicknessField {
+    let t = &config.thickness;
+    let segments = match t.kind {
+        ThicknessKind::Uniform => Vec::new(),
+        ThicknessKind::Line => vec![Segment::from_center(
+            config.line_center(),
+            t.angle,
+            config.line_length(),
+            t.height,
+        )],
+        ThicknessKind::Dfn => network(config).segments(t.seed, t.sample),
+        ThicknessKind::Segments => t
+            .segments
+            .iter()
+            .map(|s| Segment {
+                a: s.a,
+                b: s.b,
+                height: s.height,
+            })
+            .collect(),
+    };
+    ThicknessField {
+        intact: t.value,
+        floor: t.floor,
+        mollifier_width: t.mollifier_width,
+        mollifier_spread: t.mollifier_spread,
+        segments,
+    }
+}
+
+/// The random network of a configuration: centres uniform in the floe's rectangle.
+pub fn network(config: &Config) -> Network {
+    let t = &config.thickness;
+    Network {
+        x_range: [0.0, config.floe.width],
+        y_range: [0.0, config.floe.height],
+        count: t.count,
+        angle_range: t.angle_range,
+        length_range: t.length_range,
+        height_range: t.height_range.unwrap_or([0.0, t.value]),
+    }
+}
+
+/// The problem of a validated, resolved configuration: the structured mesh, the thickness,
+/// the right edge clamped (or on rollers) and the left edge loaded; a traction ramp's load is
+/// the unit traction 1 N/m along −x, so the load factor is L in N/m.
+pub fn paper_problem(config: &Config) -> PaperProblem {
+    let mesh = Mesh::rectangle(
+        config.floe.width,
+        config.floe.height,
+        config.mesh.nx,
+        config.mesh.ny,
+        config.mesh.diagonal,
+    );
+    let thickness = Thickness::Field {
+        field: thickness_field(config),
+        sampling: config.thickness.sampling,
+    };
+    let mut problem =
+        Problem::new(mesh, thickness, Material::from(&config.material)).model(ModelOptions {
+            phase_boundary: config.solver.phase_bc,
+            phase_mass: config.solver.phase_mass,
+        });
+    match config.boundary.right {
+        RightEdge::Clamped => {
+            problem = problem.dirichlet(Dirichlet::patch("right", Component::Both, 0.0));
+        }
+        RightEdge::Roller => {
+            problem = problem.dirichlet(Dirichlet::patch("right", Component::X, 0.0));
+            let right = problem.mesh.patch_nodes("right").unwrap_or_default();
+            let nodes = problem.mesh.nodes();
+            if let Some(&lowest) = right
+                .iter()
+                .min_by(|&&a, &&b| nodes[a][1].total_cmp(&nodes[b][1]))
+            {
+                problem = problem.dirichlet(Dirichlet::nodes(vec![lowest], Component::Y, 0.0));
+            }
+        }
+    }
+    let d = config.displacement();
+    let loaded = match config.loading.kind {
+        LoadingKind::Tension => Some((Component::X, -d, -1.0)),
+        LoadingKind::Compression => Some((Component::X, d, 1.0)),
+        LoadingKind::Shear => Some((Component::Y, d, 1.0)),
+        LoadingKind::TractionRamp => None,
+    };
+    let node_count = problem.mesh.node_count();
+    let probe = match loaded {
+        Some((component, value, sign)) => {
+            problem = problem.dirichlet(Dirichlet::patch("left", component, value));
+            // The loaded condition's own dofs (a node also on the right edge stays clamped).
+            let index = problem.dirichlet.len() - 1;
+            let mut weights = vec![0.0; 2 * node_count];
+            for dof in problem.dirichlet_dofs(index).unwrap_or_default() {
+                weights[dof] = sign;
+            }
+            weights
+        }
+        None => {
+            problem = problem.load(Load::traction("left", [-1.0, 0.0]));
+            let left = problem.mesh.patch_nodes("left").unwrap_or_default();
+            post::node_weights(node_count, &left, [-1.0, 0.0])
+        }
+    };
+    PaperProblem { problem, probe }
+}
+
+/// A floe set up for a run: the configuration, its problem and the solver.
 pub struct Floe {
     config: Config,
     thickness: ThicknessField,
-    boundary: BoundaryConditions,
+    probe: Vec<f64>,
     solver: Staggered,
     setup_warnings: Vec<String>,
 }
@@ -107,19 +205,18 @@ pub struct Floe {
 impl Floe {
     /// Builds everything a run needs from a validated, resolved configuration.
     pub fn new(config: &Config) -> Result<Floe, SolverError> {
-        let mesh = Mesh::rectangle(
-            config.floe.width,
-            config.floe.height,
-            config.mesh.nx,
-            config.mesh.ny,
-            config.mesh.diagonal,
-        );
-        let thickness = ThicknessField::from_config(config);
-        let elements = Elements::new(&mesh, &thickness, config.thickness.sampling);
-        let material = Material::from_config(&config.material);
-        let boundary = boundary_conditions(config, &mesh);
+        let PaperProblem { problem, probe } = paper_problem(config);
+        let thickness = thickness_field(config);
+        let options = SolverOptions {
+            elasticity: config.solver.elasticity_solver,
+            phase: config.solver.phase_solver,
+            acceleration: config.solver.acceleration,
+            anderson_depth: config.solver.anderson_depth,
+        };
+        let solver = Staggered::new(problem, options)?;
         let mut setup_warnings = Vec::new();
-        let h = mesh.cell_size();
+        let h = solver.mesh().cell_size();
+        let material = solver.material();
         if h > material.length_scale {
             setup_warnings.push(format!(
                 "cell size {h} m exceeds the phase-field length scale {} m: the crack band is \
@@ -128,25 +225,17 @@ impl Floe {
                 material.length_scale
             ));
         }
-        if elements.floor_active {
+        if solver.elements().floor_active {
             setup_warnings.push(format!(
                 "the thickness floor thickness.floor = {} m was active: some thin-ice segment is \
                  thinner than the floor",
                 thickness.floor
             ));
         }
-        let solver = Staggered::new(
-            mesh,
-            elements,
-            material,
-            SolverOptions::from_config(&config.solver),
-            &boundary.fixed_dofs,
-            &boundary.fixed_nodes,
-        )?;
         Ok(Floe {
             config: config.clone(),
             thickness,
-            boundary,
+            probe,
             solver,
             setup_warnings,
         })
@@ -172,9 +261,9 @@ impl Floe {
         &self.config
     }
 
-    /// The boundary conditions.
-    pub fn boundary(&self) -> &BoundaryConditions {
-        &self.boundary
+    /// The weights of the force reported as each step's `reaction`.
+    pub fn probe(&self) -> &[f64] {
+        &self.probe
     }
 
     /// Runs the configured experiment; `on_step` sees every load step as it finishes, with
@@ -184,87 +273,48 @@ impl Floe {
         mut on_step: impl FnMut(&StepRecord, &Staggered),
     ) -> Result<RunReport, SolverError> {
         let started = Instant::now();
-        let mut warnings = self.setup_warnings.clone();
-        let mut steps = Vec::new();
-        let mut critical_load = None;
-        let mut intact_reaction = None;
+        let c = &self.config;
         let criteria = StopCriteria {
-            tolerance: self.config.solver.tolerance,
-            max_iterations: self.config.solver.max_iterations,
+            tolerance: c.solver.tolerance,
+            max_iterations: c.solver.max_iterations,
         };
-        if self.config.loading.kind.is_displacement() {
-            let record = self.displacement_step(criteria, &mut intact_reaction)?;
-            on_step(&record, &self.solver);
-            steps.push(record);
-        } else {
-            let l = &self.config.loading;
-            let (start, step, max) = (l.start, l.step, l.max);
-            // The ramp's loads: multiples of the step, not a running sum, so that they stay
-            // exact.
-            let count = ((max - start) / step + 1e-9).floor() as usize + 1;
-            let load_of = |k: usize| start + k as f64 * step;
-            let height = self.solver.mesh().tagged_length(BoundaryTag::Left);
-            let unit = traction_loads(self.solver.mesh(), BoundaryTag::Left, 1.0, [-1.0, 0.0]);
-            let mut loads = vec![0.0; unit.len()];
-            let mut solve_at = |floe: &mut Floe, k: usize| -> Result<StepRecord, SolverError> {
-                let load = load_of(k);
-                for (f, u) in loads.iter_mut().zip(&unit) {
-                    *f = load * u;
-                }
-                floe.traction_step(criteria, load, height, &loads)
+        let mut warnings = self.setup_warnings.clone();
+        let (steps, critical_load, intact_reaction, fractured) = if c.loading.kind.is_displacement()
+        {
+            let test = DisplacementFracture {
+                min_phase: c.fracture.min_phase,
+                residual_fraction: c.fracture.residual_fraction,
             };
-            match l.search {
-                Search::Ramp => {
-                    for k in 0..count {
-                        let record = solve_at(self, k)?;
-                        on_step(&record, &self.solver);
-                        let broke = record.fractured;
-                        steps.push(record);
-                        if broke {
-                            critical_load = Some(load_of(k));
-                            break;
-                        }
-                    }
-                }
-                Search::Bisect => {
-                    // Invariant: every load up to index `held` holds (None: none tried yet,
-                    // the intact state), and index `broke` breaks (count: none found yet).
-                    let mut held: Option<usize> = None;
-                    let mut broke = count;
-                    let mut saved = (
-                        self.solver.displacement().to_vec(),
-                        self.solver.phase_field().to_vec(),
-                    );
-                    loop {
-                        let low = held.map_or(0, |h| h + 1);
-                        if low >= broke {
-                            break;
-                        }
-                        let mid = (low + broke - 1) / 2;
-                        self.solver.set_displacement(&saved.0);
-                        self.solver.set_phase_field(&saved.1);
-                        let record = solve_at(self, mid)?;
-                        on_step(&record, &self.solver);
-                        if record.fractured {
-                            broke = mid;
-                        } else {
-                            held = Some(mid);
-                            saved.0.copy_from_slice(self.solver.displacement());
-                            saved.1.copy_from_slice(self.solver.phase_field());
-                        }
-                        steps.push(record);
-                    }
-                    if broke < count {
-                        critical_load = Some(load_of(broke));
-                    }
-                }
-            }
-            if critical_load.is_none() {
+            let run =
+                protocols::displacement_loading(&mut self.solver, &self.probe, criteria, test)?;
+            on_step(&run.step, &self.solver);
+            let fractured = run.step.fractured;
+            (vec![run.step], None, Some(run.intact_reaction), fractured)
+        } else {
+            let l = &c.loading;
+            let options = RampOptions {
+                start: l.start,
+                step: l.step,
+                max: l.max,
+                search: l.search,
+                start_from: c.solver.start,
+                early_stop: c.solver.early_stop,
+                criteria,
+                fracture: TractionFracture {
+                    min_phase: c.fracture.min_phase,
+                    min_displacement: c.fracture.min_displacement,
+                },
+            };
+            let ramp = protocols::traction_ramp(&mut self.solver, &self.probe, &options, on_step)?;
+            if ramp.critical_load.is_none() {
                 warnings.push(format!(
-                    "the traction ramp reached loading.max = {max} N/m without complete fracture"
+                    "the traction ramp reached loading.max = {} N/m without complete fracture",
+                    l.max
                 ));
             }
-        }
+            let fractured = ramp.critical_load.is_some();
+            (ramp.steps, ramp.critical_load, None, fractured)
+        };
         for (i, s) in steps.iter().enumerate() {
             if !s.converged && !s.fractured {
                 warnings.push(format!(
@@ -275,11 +325,6 @@ impl Floe {
                 ));
             }
         }
-        let fractured = if self.config.loading.kind.is_displacement() {
-            steps.last().is_some_and(|s| s.fractured)
-        } else {
-            critical_load.is_some()
-        };
         Ok(RunReport {
             fractured,
             critical_load,
@@ -293,105 +338,35 @@ impl Floe {
         })
     }
 
-    fn traction_step(
-        &mut self,
-        criteria: StopCriteria,
-        load: f64,
-        height: f64,
-        loads: &[f64],
-    ) -> Result<StepRecord, SolverError> {
-        let started = Instant::now();
-        if self.config.solver.start == StartFrom::Reset {
-            let ones = vec![1.0; self.solver.mesh().node_count()];
-            self.solver.set_phase_field(&ones);
-        }
-        self.solver.set_loads(loads);
-        let f = self.config.fracture.clone();
-        let broken = move |s: &Staggered| {
-            s.phase_range().0 < f.min_phase && s.max_displacement() > f.min_displacement
-        };
-        let early = self.config.solver.early_stop;
-        let outcome = self.solver.minimise(criteria, |s| early && broken(s))?;
-        let fractured = broken(&self.solver);
-        Ok(self.record(Some(load), &outcome, load * height, fractured, started))
-    }
-
-    /// The record of a load step that has just ended, from the solver's state.
-    fn record(
-        &self,
-        load: Option<f64>,
-        outcome: &Outcome,
-        reaction: f64,
-        fractured: bool,
-        started: Instant,
-    ) -> StepRecord {
-        let (min_phase, max_phase) = self.solver.phase_range();
-        StepRecord {
-            load,
-            iterations: outcome.iterations,
-            converged: outcome.converged,
-            max_phase_change: outcome.max_phase_change,
-            min_phase,
-            max_phase,
-            max_displacement: self.solver.max_displacement(),
-            reaction,
-            elastic_energy: self.solver.elastic_energy(),
-            surface_energy: self.solver.surface_energy(),
-            fractured,
-            seconds: started.elapsed().as_secs_f64(),
-        }
-    }
-
-    fn displacement_step(
-        &mut self,
-        criteria: StopCriteria,
-        intact_reaction: &mut Option<f64>,
-    ) -> Result<StepRecord, SolverError> {
-        let started = Instant::now();
-        let sign = self.boundary.reaction_sign;
-        // The intact floe (s ≡ 1, the initial state) at the same displacement.
-        self.solver.solve_displacement()?;
-        let intact = sign * self.solver.reaction(&self.boundary.loaded_dofs);
-        *intact_reaction = Some(intact);
-        let outcome = self.solver.minimise(criteria, |_| false)?;
-        let min_phase = self.solver.phase_range().0;
-        let reaction = sign * self.solver.reaction(&self.boundary.loaded_dofs);
-        let f = &self.config.fracture;
-        let fractured =
-            min_phase < f.min_phase && reaction.abs() < f.residual_fraction * intact.abs();
-        Ok(self.record(None, &outcome, reaction, fractured, started))
-    }
-
     /// The mesh's size figures.
     pub fn mesh_info(&self) -> MeshInfo {
         let mesh = self.solver.mesh();
         MeshInfo {
             nodes: mesh.node_count(),
-            triangles: mesh.triangles.len(),
+            triangles: mesh.triangles().len(),
             cell_size: mesh.cell_size(),
         }
     }
 
     /// The thickness figures of the run.
     pub fn thickness_info(&self) -> ThicknessInfo {
-        let el = self.solver.elements();
-        let area: f64 = el.area.iter().sum();
-        ThicknessInfo {
-            mean: el.thickness_integral.iter().sum::<f64>() / area,
-            min: el
-                .nodal_thickness
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min),
-            floor_active: el.floor_active,
-            alpha: self.thickness.alpha(),
-            segments: self
-                .thickness
-                .segments
-                .iter()
-                .map(SegmentInfo::from)
-                .collect(),
-        }
+        thickness_info(self.solver.elements(), &self.thickness)
+    }
+}
+
+/// The thickness figures of a run with these elements and field.
+pub fn thickness_info(el: &Elements, field: &ThicknessField) -> ThicknessInfo {
+    let area: f64 = el.area.iter().sum();
+    ThicknessInfo {
+        mean: el.thickness_integral.iter().sum::<f64>() / area,
+        min: el
+            .nodal_thickness
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min),
+        floor_active: el.floor_active,
+        alpha: field.alpha(),
+        segments: field.segments.iter().map(SegmentInfo::from).collect(),
     }
 }
 

@@ -76,8 +76,8 @@ impl Raster {
             }
             first..(last as usize + 1).min(n)
         };
-        for (t, tri) in mesh.triangles.iter().enumerate() {
-            let p = tri.map(|n| mesh.nodes[n]);
+        for (t, tri) in mesh.triangles().iter().enumerate() {
+            let p = tri.map(|n| mesh.nodes()[n]);
             let (xmin, xmax) = (
                 p[0][0].min(p[1][0]).min(p[2][0]),
                 p[0][0].max(p[1][0]).max(p[2][0]),
@@ -136,7 +136,7 @@ impl Raster {
     /// the mesh.
     pub fn value(&self, mesh: &Mesh, nodal: &[f64], i: usize, j: usize) -> Option<f64> {
         self.cover[j * self.width_px + i].map(|(t, b)| {
-            let n = mesh.triangles[t];
+            let n = mesh.triangles()[t];
             b[0] * nodal[n[0]] + b[1] * nodal[n[1]] + b[2] * nodal[n[2]]
         })
     }
@@ -145,7 +145,7 @@ impl Raster {
     /// (`i`, `j`).
     pub fn vector(&self, mesh: &Mesh, interleaved: &[f64], i: usize, j: usize) -> Option<[f64; 2]> {
         self.cover[j * self.width_px + i].map(|(t, b)| {
-            let n = mesh.triangles[t];
+            let n = mesh.triangles()[t];
             let c = |k: usize| {
                 b[0] * interleaved[2 * n[0] + k]
                     + b[1] * interleaved[2 * n[1] + k]
@@ -170,13 +170,13 @@ fn barycentric(p: [[f64; 2]; 3], x: [f64; 2]) -> [f64; 3] {
 fn bounding_box(mesh: &Mesh) -> ([f64; 2], [f64; 2]) {
     let mut lo = [f64::INFINITY; 2];
     let mut hi = [f64::NEG_INFINITY; 2];
-    for p in &mesh.nodes {
+    for p in mesh.nodes() {
         for k in 0..2 {
             lo[k] = lo[k].min(p[k]);
             hi[k] = hi[k].max(p[k]);
         }
     }
-    if mesh.nodes.is_empty() {
+    if mesh.nodes().is_empty() {
         return ([0.0; 2], [1.0; 2]);
     }
     (lo, [hi[0] - lo[0], hi[1] - lo[1]])
@@ -932,7 +932,7 @@ mod tests {
         for diagonal in [Diagonal::Right, Diagonal::Left] {
             let mesh = Mesh::rectangle(300.0, 200.0, 7, 5, diagonal);
             let field = |x: [f64; 2]| 2.0 + 0.01 * x[0] - 0.003 * x[1];
-            let nodal: Vec<f64> = mesh.nodes.iter().map(|&x| field(x)).collect();
+            let nodal: Vec<f64> = mesh.nodes().iter().map(|&x| field(x)).collect();
             let raster = Raster::of_mesh(&mesh, 61, 37);
             assert_eq!(raster.dimensions(), (61, 37));
             for j in 0..37 {
@@ -951,11 +951,12 @@ mod tests {
     fn raster_leaves_pixels_off_the_mesh_empty_and_interpolates_vectors() {
         // One triangle, the lower-right half of the unit square: pixels above the diagonal
         // are off the floe.
-        let mesh = Mesh {
-            nodes: vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]],
-            triangles: vec![[0, 1, 2]],
-            boundary: Vec::new(),
-        };
+        let mesh = Mesh::new(
+            vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]],
+            vec![[0, 1, 2]],
+            Vec::new(),
+        )
+        .expect("a valid triangle");
         let raster = Raster::of_mesh(&mesh, 10, 10);
         let u = [0.0, 0.0, 1.0, 0.0, 1.0, 2.0];
         let mut covered = 0;
@@ -1024,7 +1025,7 @@ mod tests {
         let mesh = Mesh::rectangle(100.0, 100.0, 4, 4, Diagonal::Right);
         // u = (−1e-3 (1 − x/100), 0): largest at the left edge, zero at the right.
         let displacement: Vec<f64> = mesh
-            .nodes
+            .nodes()
             .iter()
             .flat_map(|x| [-1e-3 * (1.0 - x[0] / 100.0), 0.0])
             .collect();

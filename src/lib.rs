@@ -1,11 +1,48 @@
 //! floecrack: phase-field brittle fracture of sea-ice floes (Dinh, Giannakis, Slawinska,
-//! Stadler, "Phase-field Models of Floe Fracture in Sea Ice").
+//! Stadler, "Phase-field Models of Floe Fracture in Sea Ice"). The model and every convention
+//! (units, signs, the paper's ambiguities settled) are those of `docs/MODEL.md`.
 //!
-//! The data flow is one way: [`config`] → [`mesh`] → [`thickness`] → [`material`] →
-//! [`loading`] → [`solver`] → [`experiment`] → [`output`]. The model and every convention
-//! are those of `MODEL.md`.
+//! The numerics take data, not the configuration. The data flow is one way:
+//! [`mesh`] (a validated triangulation with named boundary patches) and [`thickness`] and
+//! [`material`] → a [`problem::Problem`] (Dirichlet conditions and loads as data) → the
+//! [`solver`] (the two half-steps over [`fem`]'s kernels and dof maps, and the staggered loop)
+//! → [`post`] (energies, forces on any patch, Ψ and stress per element) → [`protocols`]
+//! (displacement loading, the traction ramp and its bisection). Above them, [`experiment`]
+//! turns a [`config::Config`] (the TOML file) into the paper's problem, and the output,
+//! picture, ensemble and report modules serve the command line.
+//!
+//! # Example: the paper's uniform floe, built in code
+//!
+//! A 1 km floe of 1 m ice on a coarse 20 × 20 mesh, clamped on its right edge and pulled on
+//! its left edge by a traction raised in steps of 5 kN/m until it breaks (paper section 3.3).
+//! The load is the unit traction 1 N/m, so the load factor is the traction L in N/m.
+//!
+//! ```
+//! use floecrack::material::Material;
+//! use floecrack::mesh::{Diagonal, Mesh};
+//! use floecrack::post;
+//! use floecrack::problem::{Component, Dirichlet, Load, Problem};
+//! use floecrack::protocols::{self, RampOptions};
+//! use floecrack::solver::{SolverOptions, Staggered};
+//! use floecrack::thickness::Thickness;
+//!
+//! let mesh = Mesh::rectangle(1000.0, 1000.0, 20, 20, Diagonal::Right);
+//! let left = mesh.patch_nodes("left").expect("the structured mesh names its sides");
+//! let problem = Problem::new(mesh, Thickness::uniform(1.0), Material::default())
+//!     .dirichlet(Dirichlet::patch("right", Component::Both, 0.0))
+//!     .load(Load::traction("left", [-1.0, 0.0]));
+//! let nodes = problem.mesh.node_count();
+//! let mut solver = Staggered::new(problem, SolverOptions::default())?;
+//! // The force through the left edge along −x is reported as each step's reaction.
+//! let probe = post::node_weights(nodes, &left, [-1.0, 0.0]);
+//! let ramp = protocols::traction_ramp(&mut solver, &probe, &RampOptions::default(), |_, _| {})?;
+//! let critical = ramp.critical_load.expect("the floe breaks below 100 kN/m");
+//! println!("critical load {} kN/m after {} load steps", critical / 1e3, ramp.steps.len());
+//! // 50 m cells make the floe stiffer than the paper's mesh (60 kN/m there).
+//! assert_eq!(critical, 75e3);
+//! # Ok::<(), floecrack::solver::SolverError>(())
+//! ```
 
-pub mod acceleration;
 pub mod bench;
 pub mod config;
 pub mod ensemble;
@@ -15,11 +52,13 @@ pub mod fields;
 pub mod figures;
 pub mod gallery;
 pub mod linalg;
-pub mod loading;
 pub mod material;
 pub mod mesh;
 pub mod output;
 pub mod plot;
+pub mod post;
+pub mod problem;
+pub mod protocols;
 pub mod record;
 pub mod report;
 pub mod solver;

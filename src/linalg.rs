@@ -53,21 +53,17 @@ pub struct SpdSystem {
 
 impl SpdSystem {
     /// Builds the lower-triangular pattern of an n × n matrix from the unknowns that each
-    /// element couples (`usize::MAX` marks a local unknown that is not in the system), and
-    /// computes the ordering and the symbolic factor.
+    /// element couples (`None` for a local dof that is not in the system).
     pub fn from_elements<'a>(
         name: &'static str,
         n: usize,
-        elements: impl Iterator<Item = &'a [usize]>,
+        elements: impl Iterator<Item = &'a [Option<usize>]>,
     ) -> Result<SpdSystem, LinalgError> {
         let mut columns: Vec<Vec<usize>> = vec![Vec::new(); n];
         for dofs in elements {
-            for &p in dofs {
-                if p == usize::MAX {
-                    continue;
-                }
-                for &q in dofs {
-                    if q != usize::MAX && q >= p {
+            for &p in dofs.iter().flatten() {
+                for &q in dofs.iter().flatten() {
+                    if q >= p {
                         columns[p].push(q);
                     }
                 }
@@ -363,7 +359,8 @@ mod tests {
         // The 1D Laplacian with a unit diagonal shift, as "elements" of two unknowns.
         let n = 50;
         let elems: Vec<[usize; 2]> = (0..n - 1).map(|i| [i, i + 1]).collect();
-        let mut sys = SpdSystem::from_elements("test", n, elems.iter().map(|e| &e[..])).unwrap();
+        let pattern: Vec<[Option<usize>; 2]> = elems.iter().map(|e| e.map(Some)).collect();
+        let mut sys = SpdSystem::from_elements("test", n, pattern.iter().map(|e| &e[..])).unwrap();
         for e in &elems {
             for (p, q, v) in [(e[0], e[0], 1.0), (e[1], e[1], 1.0), (e[1], e[0], -1.0)] {
                 let k = sys.position(p, q).unwrap();
@@ -400,8 +397,9 @@ mod tests {
                 }
             }
         }
+        let pattern: Vec<[Option<usize>; 2]> = edges.iter().map(|e| e.map(Some)).collect();
         let mut sys =
-            SpdSystem::from_elements("grid", n * n, edges.iter().map(|e| &e[..])).unwrap();
+            SpdSystem::from_elements("grid", n * n, pattern.iter().map(|e| &e[..])).unwrap();
         for e in &edges {
             for (p, q, v) in [(e[0], e[0], 1.0), (e[1], e[1], 1.0), (e[1], e[0], -1.0)] {
                 let k = sys.position(p, q).unwrap();

@@ -3,7 +3,34 @@
 //! Lamé parameters are stored per metre of thickness (Pa); the floe's λ(x) = h(x)·λ and
 //! μ(x) = h(x)·μ (eq. 8) in N/m. Strains are `[ε11, ε22, ε12]` (tensor shear component).
 
-use crate::config::{Lame, MaterialConfig, PsiForm};
+use serde::{Deserialize, Serialize};
+
+/// The paper's constants (MODEL.md): E in Pa, ν, G in J/m², ℓ in m, η.
+pub const PAPER_YOUNGS_MODULUS: f64 = 9e9;
+pub const PAPER_POISSON_RATIO: f64 = 0.3;
+pub const PAPER_TOUGHNESS: f64 = 10.0;
+pub const PAPER_LENGTH_SCALE: f64 = 1.0;
+pub const PAPER_RESIDUAL_STIFFNESS: f64 = 1e-6;
+
+/// How the Lamé parameters follow from E and ν (MODEL.md, Unknowns and energy).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Lame {
+    /// Paper eq. 8 literally (the plane-strain λ).
+    Paper,
+    /// λ replaced by 2λμ/(λ+2μ) = h·Eν/(1−ν²).
+    PlaneStress,
+}
+
+/// Which energy density drives the phase field (MODEL.md, Unknowns and energy).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PsiForm {
+    /// Ψ = ½σ:ε = ½λ tr(ε)² + μ ε:ε, consistent with eqs. 1 and 6.
+    Consistent,
+    /// Paper eq. 2 as printed: ½[λ tr(ε)² + μ tr(ε²)]; drives the phase field only.
+    PaperLiteral,
+}
 
 /// The material of a floe.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,22 +49,32 @@ pub struct Material {
     pub psi: PsiForm,
 }
 
+impl Default for Material {
+    /// The paper's ice (MODEL.md): E = 9e9 Pa, ν = 0.3 with eq. 8's λ, G = 10 J/m², ℓ = 1 m,
+    /// η = 1e-6, Ψ = ½σ:ε.
+    fn default() -> Self {
+        Material::new(PAPER_YOUNGS_MODULUS, PAPER_POISSON_RATIO, Lame::Paper)
+    }
+}
+
 impl Material {
-    /// The material a configuration describes.
-    pub fn from_config(m: &MaterialConfig) -> Material {
-        let (e, nu) = (m.youngs_modulus, m.poisson_ratio);
+    /// Ice of Young's modulus `youngs_modulus` (Pa) and Poisson ratio `poisson_ratio`, its λ
+    /// taken as `lame` says, with the paper's fracture constants (G = 10 J/m², ℓ = 1 m,
+    /// η = 1e-6, consistent Ψ); set the public fields to change those.
+    pub fn new(youngs_modulus: f64, poisson_ratio: f64, lame: Lame) -> Material {
+        let (e, nu) = (youngs_modulus, poisson_ratio);
         let mu = e / (2.0 * (1.0 + nu));
-        let lambda = match m.lame {
+        let lambda = match lame {
             Lame::Paper => e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)),
             Lame::PlaneStress => e * nu / (1.0 - nu * nu),
         };
         Material {
             lambda,
             mu,
-            toughness: m.toughness,
-            length_scale: m.length_scale,
-            residual_stiffness: m.residual_stiffness,
-            psi: m.psi,
+            toughness: PAPER_TOUGHNESS,
+            length_scale: PAPER_LENGTH_SCALE,
+            residual_stiffness: PAPER_RESIDUAL_STIFFNESS,
+            psi: PsiForm::Consistent,
         }
     }
 
@@ -85,18 +122,14 @@ impl Material {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::MaterialConfig;
 
     #[test]
     fn reference_moduli_and_peaks() {
         // MODEL.md reference values, quoted to four digits.
-        let paper = Material::from_config(&MaterialConfig::default());
+        let paper = Material::default();
         assert!((paper.uniaxial_modulus() / 9.890e9 - 1.0).abs() < 1e-4);
         assert!((paper.homogeneous_peak_stress() / 72.22e3 - 1.0).abs() < 1e-4);
-        let ps = Material::from_config(&MaterialConfig {
-            lame: Lame::PlaneStress,
-            ..MaterialConfig::default()
-        });
+        let ps = Material::new(9e9, 0.3, Lame::PlaneStress);
         // Plane stress: E' = E exactly.
         assert!((ps.uniaxial_modulus() / 9.0e9 - 1.0).abs() < 1e-12);
         assert!((ps.homogeneous_peak_stress() / 68.89e3 - 1.0).abs() < 1e-4);
@@ -104,7 +137,7 @@ mod tests {
 
     #[test]
     fn energy_is_half_stress_times_strain() {
-        let m = Material::from_config(&MaterialConfig::default());
+        let m = Material::default();
         let e = [1e-4, -3e-5, 2e-5];
         let s = m.stress(e);
         let half_sigma_eps = 0.5 * (s[0] * e[0] + s[1] * e[1] + 2.0 * s[2] * e[2]);

@@ -5,6 +5,7 @@
 
 use crate::config::Config;
 use crate::experiment::{Floe, RunReport};
+use crate::post;
 use crate::solver::Staggered;
 use serde::Serialize;
 use std::io::Write;
@@ -112,24 +113,24 @@ pub fn fields_vtk(floe: &Floe) -> Vtk {
 pub fn state_vtk(solver: &Staggered) -> Vtk {
     let mesh = solver.mesh();
     let el = solver.elements();
-    let material = solver.material();
     let u = solver.displacement();
     let s = solver.phase_field();
-    let points: Vec<f64> = mesh.nodes.iter().flat_map(|p| [p[0], p[1], 0.0]).collect();
+    let points: Vec<f64> = mesh
+        .nodes()
+        .iter()
+        .flat_map(|p| [p[0], p[1], 0.0])
+        .collect();
     let displacement: Vec<f64> = u.chunks_exact(2).flat_map(|c| [c[0], c[1], 0.0]).collect();
-    let connectivity: Vec<u64> = mesh.triangles.iter().flatten().map(|&n| n as u64).collect();
-    let offsets: Vec<u64> = (1..=mesh.triangles.len() as u64).map(|k| 3 * k).collect();
-    let mut stress = [Vec::new(), Vec::new(), Vec::new()];
-    for (t, nodes) in mesh.triangles.iter().enumerate() {
-        let strain = el.strain(t, *nodes, u);
-        let weight =
-            el.degraded_thickness(t, nodes.map(|n| s[n]), material.residual_stiffness) / el.area[t];
-        let sigma = material.stress(strain);
-        for c in 0..3 {
-            stress[c].push(weight * sigma[c]);
-        }
-    }
-    let [sxx, syy, sxy] = stress;
+    let connectivity: Vec<u64> = mesh
+        .triangles()
+        .iter()
+        .flatten()
+        .map(|&n| n as u64)
+        .collect();
+    let offsets: Vec<u64> = (1..=mesh.triangles().len() as u64).map(|k| 3 * k).collect();
+    let fields = post::element_fields(solver.discretisation(), solver.state());
+    let [sxx, syy, sxy] =
+        [0, 1, 2].map(|c| fields.stress.iter().map(|s| s[c]).collect::<Vec<f64>>());
     Vtk {
         version: Version::new((1, 0)),
         title: "floecrack fields".to_string(),
@@ -142,7 +143,7 @@ pub fn state_vtk(solver: &Staggered) -> Vtk {
                     connectivity,
                     offsets,
                 },
-                types: vec![CellType::Triangle; mesh.triangles.len()],
+                types: vec![CellType::Triangle; mesh.triangles().len()],
             },
             data: Attributes {
                 point: vec![
@@ -151,7 +152,7 @@ pub fn state_vtk(solver: &Staggered) -> Vtk {
                     Attribute::scalars("h", 1).with_data(el.nodal_thickness.clone()),
                 ],
                 cell: vec![
-                    Attribute::scalars("psi", 1).with_data(solver.energy_density_per_element()),
+                    Attribute::scalars("psi", 1).with_data(fields.psi),
                     Attribute::scalars("stress_xx", 1).with_data(sxx),
                     Attribute::scalars("stress_yy", 1).with_data(syy),
                     Attribute::scalars("stress_xy", 1).with_data(sxy),

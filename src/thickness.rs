@@ -4,10 +4,52 @@
 //! h_i(x) = h0 − (h0 − H_i) exp(−ξ²/(2σ)), ξ = max(0, d_i(x) − d_m), and
 //! h(x) = max(h_min, min_i h_i(x)); with no segments h ≡ h0.
 
-use crate::config::{Config, ThicknessKind};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+
+/// The paper's mollifier half-width d_m, m.
+pub const PAPER_MOLLIFIER_WIDTH: f64 = 5.0;
+/// The paper's mollifier spread σ (as printed: exp(−ξ²/(2σ))).
+pub const PAPER_MOLLIFIER_SPREAD: f64 = 5.0;
+/// The default thickness floor h_min, m.
+pub const DEFAULT_FLOOR: f64 = 1e-3;
+
+/// Where the thickness is sampled (MODEL.md, Discretisation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Sampling {
+    /// The nodal P1 interpolant (the authors' code).
+    Nodal,
+    /// Evaluated at the points of a degree-4 quadrature rule.
+    Quadrature,
+}
+
+/// The thickness of a floe as a problem takes it: a field evaluated where `sampling` says, or
+/// given values at the nodes (m, interpolated linearly on each triangle).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Thickness {
+    Field {
+        field: ThicknessField,
+        sampling: Sampling,
+    },
+    Nodal(Vec<f64>),
+}
+
+impl Thickness {
+    /// A field sampled at the nodes (the paper's choice).
+    pub fn nodal_field(field: ThicknessField) -> Thickness {
+        Thickness::Field {
+            field,
+            sampling: Sampling::Nodal,
+        }
+    }
+
+    /// A uniform thickness `h0`, m.
+    pub fn uniform(h0: f64) -> Thickness {
+        Thickness::nodal_field(ThicknessField::uniform(h0))
+    }
+}
 
 /// A straight thin-ice feature: endpoints in m, thickness along it in m.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -85,42 +127,10 @@ impl ThicknessField {
     pub fn uniform(h0: f64) -> ThicknessField {
         ThicknessField {
             intact: h0,
-            floor: 1e-3_f64.min(h0),
-            mollifier_width: 5.0,
-            mollifier_spread: 5.0,
+            floor: DEFAULT_FLOOR.min(h0),
+            mollifier_width: PAPER_MOLLIFIER_WIDTH,
+            mollifier_spread: PAPER_MOLLIFIER_SPREAD,
             segments: Vec::new(),
-        }
-    }
-
-    /// The field a configuration describes (after [`Config::resolve`]).
-    pub fn from_config(config: &Config) -> ThicknessField {
-        let t = &config.thickness;
-        let segments = match t.kind {
-            ThicknessKind::Uniform => Vec::new(),
-            ThicknessKind::Line => vec![Segment::from_center(
-                t.center
-                    .unwrap_or([config.floe.width / 2.0, config.floe.height / 2.0]),
-                t.angle,
-                t.length.unwrap_or(config.floe.height),
-                t.height,
-            )],
-            ThicknessKind::Dfn => dfn_segments(config, t.seed, t.sample),
-            ThicknessKind::Segments => t
-                .segments
-                .iter()
-                .map(|s| Segment {
-                    a: s.a,
-                    b: s.b,
-                    height: s.height,
-                })
-                .collect(),
-        };
-        ThicknessField {
-            intact: t.value,
-            floor: t.floor,
-            mollifier_width: t.mollifier_width,
-            mollifier_spread: t.mollifier_spread,
-            segments,
         }
     }
 
@@ -163,25 +173,41 @@ impl ThicknessField {
     }
 }
 
-/// The paper's random network (MODEL.md): `count` segments, each drawn as c_x, c_y, θ, b, H
-/// from `ChaCha8Rng::seed_from_u64(seed)` on stream `sample`. Centres are uniform in the
-/// floe, θ uniform in `angle_range` (degrees), b in `length_range`, H in `height_range`.
-pub fn dfn_segments(config: &Config, seed: u64, sample: u64) -> Vec<Segment> {
-    let t = &config.thickness;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    rng.set_stream(sample);
-    let height_range = t.height_range.unwrap_or([0.0, t.value]);
-    let mut uniform = |range: [f64; 2]| range[0] + (range[1] - range[0]) * rng.random::<f64>();
-    (0..t.count)
-        .map(|_| {
-            let cx = uniform([0.0, config.floe.width]);
-            let cy = uniform([0.0, config.floe.height]);
-            let angle = uniform(t.angle_range);
-            let length = uniform(t.length_range);
-            let height = uniform(height_range);
-            Segment::from_center([cx, cy], angle, length, height)
-        })
-        .collect()
+/// The distributions of the paper's random network (MODEL.md, Stochastic thickness).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Network {
+    /// The rectangle the centres are drawn in: x range, y range, m.
+    pub x_range: [f64; 2],
+    pub y_range: [f64; 2],
+    /// Number of segments K.
+    pub count: usize,
+    /// Angles θ in degrees.
+    pub angle_range: [f64; 2],
+    /// Lengths b in m.
+    pub length_range: [f64; 2],
+    /// Heights H in m.
+    pub height_range: [f64; 2],
+}
+
+impl Network {
+    /// The `count` segments of member `sample` of the ensemble `seed`: each drawn as c_x, c_y,
+    /// θ, b, H, uniformly in their ranges, from `ChaCha8Rng::seed_from_u64(seed)` on stream
+    /// `sample`.
+    pub fn segments(&self, seed: u64, sample: u64) -> Vec<Segment> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(sample);
+        let mut uniform = |range: [f64; 2]| range[0] + (range[1] - range[0]) * rng.random::<f64>();
+        (0..self.count)
+            .map(|_| {
+                let cx = uniform(self.x_range);
+                let cy = uniform(self.y_range);
+                let angle = uniform(self.angle_range);
+                let length = uniform(self.length_range);
+                let height = uniform(self.height_range);
+                Segment::from_center([cx, cy], angle, length, height)
+            })
+            .collect()
+    }
 }
 
 #[cfg(test)]

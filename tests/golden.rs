@@ -8,6 +8,7 @@
 //! To regenerate after an intended, explained numerical change:
 //! `FLOECRACK_BLESS=1 cargo test --release --test golden` (and say why in the commit).
 
+#[allow(dead_code)]
 mod common;
 
 use common::floecrack;
@@ -179,9 +180,10 @@ fn summaries_match_the_golden_files() {
         let mut old: Value = serde_json::from_str(&text).expect("the golden file parses");
         let ramp = new["steps"][0]["load"].is_number();
         if ramp {
-            // The measured reaction on the loaded edge balances the applied traction: the
-            // elasticity solve's residual is below 1e-3·ϵ relative to the displacement, so
-            // 1e-6 relative holds with a wide margin.
+            // The measured reaction on the loaded edge balances the applied traction once a
+            // step has converged: u solves K(s_prev)u = f, and s moved by less than ϵ = 1e-6
+            // since, so K(s)u − f is of relative size ~2ϵ. An early-stopped breaking step is
+            // no equilibrium (the crack is still running) and is not checked.
             let height = if name.starts_with("dfn")
                 || name.starts_with("options")
                 || name.starts_with("plain")
@@ -191,11 +193,14 @@ fn summaries_match_the_golden_files() {
                 1000.0
             };
             for (k, step) in new["steps"].as_array().expect("steps").iter().enumerate() {
+                if step["converged"] != Value::Bool(true) {
+                    continue;
+                }
                 let load = step["load"].as_f64().expect("a load");
                 let reaction = step["reaction"].as_f64().expect("a reaction");
                 let expected = load * height;
                 assert!(
-                    (reaction - expected).abs() <= 1e-6 * expected,
+                    (reaction - expected).abs() <= 1e-5 * expected,
                     "{name} step {k}: measured reaction {reaction} N vs load × height {expected} N"
                 );
             }

@@ -3,8 +3,6 @@
 
 use floecrack::config::{Config, ElasticitySolver, PhaseSolver};
 use floecrack::experiment::Floe;
-use floecrack::loading::traction_loads;
-use floecrack::mesh::BoundaryTag;
 use floecrack::solver::StopCriteria;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -54,16 +52,15 @@ fn staggered_iterations_do_not_allocate() {
         c.resolve();
         let mut floe = Floe::new(&c).unwrap();
         let solver = floe.solver_mut();
-        let loads = traction_loads(solver.mesh(), BoundaryTag::Left, 30e3, [-1.0, 0.0]);
-        solver.set_loads(&loads);
+        // The paper's problem carries the unit traction: the factor is L in N/m.
+        solver.set_load_factor(30e3);
         let criteria = StopCriteria {
             tolerance: 0.0,
             max_iterations: 3,
         };
         // The first factorisations build the ordering and the numeric buffers.
         solver.minimise(criteria, |_| false).unwrap();
-        let loads: Vec<f64> = loads.iter().map(|f| 1.5 * f).collect();
-        solver.set_loads(&loads);
+        solver.set_load_factor(45e3);
         ALLOCATIONS.store(0, Ordering::Relaxed);
         COUNTING.store(true, Ordering::Relaxed);
         let outcome = solver.minimise(

@@ -2,17 +2,19 @@
 //! Each tolerance is argued where it is asserted.
 
 use floecrack::config::{
-    Config, Diagonal, Lame, LoadingKind, MaterialConfig, PhaseBoundary, RightEdge, Sampling,
-    SegmentConfig, ThicknessKind,
+    Config, Diagonal, Lame, LoadingKind, MaterialConfig, PhaseBoundary, RightEdge, SegmentConfig,
+    ThicknessKind,
 };
-use floecrack::experiment::Floe;
-use floecrack::fem::{Elements, QUADRATURE, body_force_loads};
-use floecrack::loading::{boundary_conditions, traction_loads};
+use floecrack::experiment::{Floe, network, paper_problem};
+use floecrack::fem::{QUADRATURE, body_force_loads};
 use floecrack::material::Material;
-use floecrack::mesh::{BoundaryTag, Mesh};
+use floecrack::mesh::Mesh;
+use floecrack::problem::{Component, Dirichlet, ModelOptions, PhaseMass, Problem};
 use floecrack::solver::{SolverOptions, Staggered};
-use floecrack::thickness::ThicknessField;
+use floecrack::thickness::{Thickness, ThicknessField};
 
+/// A solver for `mesh` with the displacement dofs `fixed_dofs` and the phase-field nodes
+/// `fixed_nodes` held at the given values (natural phase condition elsewhere).
 fn solver_on(
     mesh: Mesh,
     thickness: &ThicknessField,
@@ -21,8 +23,21 @@ fn solver_on(
     fixed_dofs: &[(usize, f64)],
     fixed_nodes: &[(usize, f64)],
 ) -> Staggered {
-    let elements = Elements::new(&mesh, thickness, Sampling::Nodal);
-    Staggered::new(mesh, elements, material, options, fixed_dofs, fixed_nodes).expect("set-up")
+    let mut problem = Problem::new(mesh, Thickness::nodal_field(thickness.clone()), material)
+        .model(ModelOptions {
+            phase_boundary: PhaseBoundary::Natural,
+            phase_mass: PhaseMass::Consistent,
+        });
+    for &(dof, value) in fixed_dofs {
+        let component = if dof % 2 == 0 {
+            Component::X
+        } else {
+            Component::Y
+        };
+        problem = problem.dirichlet(Dirichlet::nodes(vec![dof / 2], component, value));
+    }
+    problem.phase_dirichlet = fixed_nodes.to_vec();
+    Staggered::new(problem, options).expect("set-up")
 }
 
 /// The 1D crack profile (MODEL.md): s pinned to 0 on a vertical line of nodes, Ψ = 0, natural
@@ -34,11 +49,11 @@ fn crack_profile(cell: f64, rows: usize) -> (f64, f64) {
     let height = rows as f64 * cell;
     let mesh = Mesh::rectangle(2.0 * half, height, n, rows, Diagonal::Right);
     let crack: Vec<(usize, f64)> = (0..mesh.node_count())
-        .filter(|&k| (mesh.nodes[k][0] - half).abs() < 1e-9)
+        .filter(|&k| (mesh.nodes()[k][0] - half).abs() < 1e-9)
         .map(|k| (k, 0.0))
         .collect();
-    let material = Material::from_config(&MaterialConfig::default());
-    let nodes = mesh.nodes.clone();
+    let material = Material::from(&MaterialConfig::default());
+    let nodes = mesh.nodes().to_vec();
     let mut solver = solver_on(
         mesh,
         &ThicknessField::uniform(1.0),
@@ -122,7 +137,7 @@ fn boundary_values(mesh: &Mesh, exact: impl Fn([f64; 2]) -> [f64; 2]) -> Vec<(us
     mesh.boundary_nodes()
         .into_iter()
         .flat_map(|n| {
-            let u = exact(mesh.nodes[n]);
+            let u = exact(mesh.nodes()[n]);
             [(2 * n, u[0]), (2 * n + 1, u[1])]
         })
         .collect()
@@ -139,8 +154,8 @@ fn patch_test_reproduces_linear_fields() {
             ]
         };
         let fixed = boundary_values(&mesh, exact);
-        let nodes = mesh.nodes.clone();
-        let material = Material::from_config(&MaterialConfig::default());
+        let nodes = mesh.nodes().to_vec();
+        let material = Material::from(&MaterialConfig::default());
         let mut solver = solver_on(
             mesh,
             &ThicknessField::uniform(1.0),
@@ -166,7 +181,7 @@ fn patch_test_reproduces_linear_fields() {
 /// matching body force.
 fn manufactured_errors(n: usize) -> (f64, f64) {
     use std::f64::consts::PI;
-    let material = Material::from_config(&MaterialConfig {
+    let material = Material::from(&MaterialConfig {
         youngs_modulus: 1.0,
         ..MaterialConfig::default()
     });
@@ -213,8 +228,8 @@ fn manufactured_errors(n: usize) -> (f64, f64) {
     let u = solver.displacement();
     let el = solver.elements();
     let (mut l2, mut energy) = (0.0, 0.0);
-    for (t, nodes) in copy.triangles.iter().enumerate() {
-        let p = nodes.map(|k| copy.nodes[k]);
+    for (t, nodes) in copy.triangles().iter().enumerate() {
+        let p = nodes.map(|k| copy.nodes()[k]);
         let uh_grad = el.grad[t];
         let mut g = [[0.0; 2]; 2];
         for i in 0..3 {
@@ -277,7 +292,7 @@ fn homogeneous_config(lame: Lame) -> Config {
 fn homogeneous_damage_follows_the_exact_branch() {
     for lame in [Lame::Paper, Lame::PlaneStress] {
         let base = homogeneous_config(lame);
-        let material = Material::from_config(&base.material);
+        let material = Material::from(&base.material);
         let e_modulus = material.uniaxial_modulus();
         let (g, l, eta) = (
             material.toughness,
@@ -322,7 +337,7 @@ fn homogeneous_ramp_brackets_the_peak_stress() {
         c.loading.max = 80e3;
         c.solver.tolerance = 1e-10;
         c.resolve();
-        let material = Material::from_config(&c.material);
+        let material = Material::from(&c.material);
         let peak = material.homogeneous_peak_stress();
         assert!(holds < peak && peak < breaks);
         let mut floe = Floe::new(&c).unwrap();
@@ -370,23 +385,10 @@ fn potentials(kind: LoadingKind) -> Vec<f64> {
     c.loading.kind = kind;
     c.loading.displacement = Some(4e-3);
     c.resolve();
-    let mesh = Mesh::rectangle(200.0, 200.0, 20, 20, Diagonal::Right);
-    let thickness = ThicknessField::from_config(&c);
-    let bc = boundary_conditions(&c, &mesh);
-    let loads = match kind {
-        LoadingKind::TractionRamp => traction_loads(&mesh, BoundaryTag::Left, 80e3, [-1.0, 0.0]),
-        _ => vec![0.0; 2 * mesh.node_count()],
-    };
-    let material = Material::from_config(&c.material);
-    let mut solver = solver_on(
-        mesh,
-        &thickness,
-        material,
-        SolverOptions::default(),
-        &bc.fixed_dofs,
-        &bc.fixed_nodes,
-    );
-    solver.set_loads(&loads);
+    let paper = paper_problem(&c);
+    let mut solver = Staggered::new(paper.problem, SolverOptions::default()).expect("set-up");
+    // The paper's traction problem carries the unit traction: the factor is L in N/m.
+    solver.set_load_factor(80e3);
     let mut pi = vec![solver.total_potential()];
     for _ in 0..40 {
         solver.solve_displacement().unwrap();
@@ -493,7 +495,7 @@ fn random_network_matches_golden_values_and_draw_order() {
     let mut c = Config::default();
     c.thickness.kind = ThicknessKind::Dfn;
     c.resolve();
-    let segments = floecrack::thickness::dfn_segments(&c, 1, 0);
+    let segments = network(&c).segments(1, 0);
     assert_eq!(segments.len(), 10);
     // Golden values for seed 1, stream 0 (rand 0.10.5, rand_chacha 0.10.0); a release of
     // either crate that changes the stream shows up here.
@@ -511,7 +513,7 @@ fn random_network_matches_golden_values_and_draw_order() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     rng.set_stream(5);
     let draws: Vec<f64> = (0..5).map(|_| rng.random::<f64>()).collect();
-    let s = floecrack::thickness::dfn_segments(&c, 1, 5)[0];
+    let s = network(&c).segments(1, 5)[0];
     let center = [(s.a[0] + s.b[0]) / 2.0, (s.a[1] + s.b[1]) / 2.0];
     assert!((center[0] - 1000.0 * draws[0]).abs() < 1e-9);
     assert!((center[1] - 1000.0 * draws[1]).abs() < 1e-9);

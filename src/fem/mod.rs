@@ -6,9 +6,12 @@
 //! matrix M^h_ij = ∫ h N_i N_j, integrated once per run with a degree-4 rule, so that
 //! ∫(s²+η)h = sᵀM^h s + η∫h exactly for nodal h (MODEL.md, Discretisation).
 
-use crate::config::Sampling;
+pub mod dofs;
+pub mod kernels;
+
 use crate::mesh::Mesh;
-use crate::thickness::ThicknessField;
+use crate::problem::{Problem, ProblemError};
+use crate::thickness::{Sampling, Thickness};
 
 /// Dunavant's degree-4 rule on the reference triangle: barycentric points and weights that
 /// sum to 1 (multiply by the area).
@@ -75,6 +78,22 @@ pub const fn sym3(i: usize, j: usize) -> usize {
     }
 }
 
+/// A problem with its per-element data: what the solver and the post-processing share.
+#[derive(Debug, Clone)]
+pub struct Discretisation {
+    pub problem: Problem,
+    pub elements: Elements,
+}
+
+impl Discretisation {
+    /// Validates `problem` and computes its per-element data.
+    pub fn new(problem: Problem) -> Result<Discretisation, ProblemError> {
+        problem.validate()?;
+        let elements = Elements::new(&problem.mesh, &problem.thickness);
+        Ok(Discretisation { problem, elements })
+    }
+}
+
 /// Per-element data fixed for a run.
 #[derive(Debug, Clone)]
 pub struct Elements {
@@ -93,27 +112,35 @@ pub struct Elements {
 }
 
 impl Elements {
-    /// Geometry and thickness integrals of every triangle of `mesh`.
-    pub fn new(mesh: &Mesh, thickness: &ThicknessField, sampling: Sampling) -> Elements {
-        let n = mesh.triangles.len();
+    /// Geometry and thickness integrals of every triangle of `mesh`. Nodal values must have
+    /// one entry per node (the problem checks that).
+    pub fn new(mesh: &Mesh, thickness: &Thickness) -> Elements {
+        let n = mesh.triangles().len();
         let mut area = Vec::with_capacity(n);
         let mut grad = Vec::with_capacity(n);
         let mut thickness_mass = Vec::with_capacity(n);
         let mut thickness_integral = Vec::with_capacity(n);
         let mut floor_active = false;
-        let nodal_thickness: Vec<f64> = mesh
-            .nodes
-            .iter()
-            .map(|&x| {
-                let h = thickness.unfloored(x);
-                if sampling == Sampling::Nodal && h < thickness.floor {
-                    floor_active = true;
-                }
-                h.max(thickness.floor)
-            })
-            .collect();
-        for (t, nodes) in mesh.triangles.iter().enumerate() {
-            let p = nodes.map(|k| mesh.nodes[k]);
+        let (field, sampling) = match thickness {
+            Thickness::Field { field, sampling } => (Some(field), *sampling),
+            Thickness::Nodal(_) => (None, Sampling::Nodal),
+        };
+        let nodal_thickness: Vec<f64> = match thickness {
+            Thickness::Nodal(values) => values.clone(),
+            Thickness::Field { field, .. } => mesh
+                .nodes()
+                .iter()
+                .map(|&x| {
+                    let h = field.unfloored(x);
+                    if sampling == Sampling::Nodal && h < field.floor {
+                        floor_active = true;
+                    }
+                    h.max(field.floor)
+                })
+                .collect(),
+        };
+        for (t, nodes) in mesh.triangles().iter().enumerate() {
+            let p = nodes.map(|k| mesh.nodes()[k]);
             let a = mesh.triangle_area(t);
             let inv2a = 1.0 / (2.0 * a);
             let g = [
@@ -124,19 +151,19 @@ impl Elements {
             let mut mh = [0.0; 6];
             let mut hint = 0.0;
             for (bary, w) in QUADRATURE {
-                let h = match sampling {
-                    Sampling::Nodal => (0..3).map(|i| bary[i] * nodal_thickness[nodes[i]]).sum(),
-                    Sampling::Quadrature => {
+                let h = match (sampling, field) {
+                    (Sampling::Quadrature, Some(field)) => {
                         let x = [
                             bary[0] * p[0][0] + bary[1] * p[1][0] + bary[2] * p[2][0],
                             bary[0] * p[0][1] + bary[1] * p[1][1] + bary[2] * p[2][1],
                         ];
-                        let raw = thickness.unfloored(x);
-                        if raw < thickness.floor {
+                        let raw = field.unfloored(x);
+                        if raw < field.floor {
                             floor_active = true;
                         }
-                        raw.max(thickness.floor)
+                        raw.max(field.floor)
                     }
+                    _ => (0..3).map(|i| bary[i] * nodal_thickness[nodes[i]]).sum(),
                 };
                 let wh = w * a * h;
                 hint += wh;
@@ -196,6 +223,19 @@ impl Elements {
     }
 }
 
+/// The six displacement dofs of a triangle: (u1, u2) of each node, dof 2·node + component.
+#[inline]
+pub fn elasticity_dofs(nodes: &[usize; 3]) -> [usize; 6] {
+    [
+        2 * nodes[0],
+        2 * nodes[0] + 1,
+        2 * nodes[1],
+        2 * nodes[1] + 1,
+        2 * nodes[2],
+        2 * nodes[2] + 1,
+    ]
+}
+
 /// The P1 elasticity matrix of a triangle for unit weight: entry ((i,a),(j,b)) is
 /// λ g_i[a] g_j[b] + μ (δ_ab g_i·g_j + g_i[b] g_j[a]); multiply by ∫(s²+η)h.
 /// Local dof 2i + a is component a of node i.
@@ -221,8 +261,8 @@ pub fn unit_stiffness(g: &[[f64; 2]; 3], lambda: f64, mu: f64) -> [[f64; 6]; 6] 
 /// degree-4 rule: entry 2n + a is ∫ f_a N_n.
 pub fn body_force_loads(mesh: &Mesh, f: impl Fn([f64; 2]) -> [f64; 2]) -> Vec<f64> {
     let mut loads = vec![0.0; 2 * mesh.node_count()];
-    for (t, nodes) in mesh.triangles.iter().enumerate() {
-        let p = nodes.map(|k| mesh.nodes[k]);
+    for (t, nodes) in mesh.triangles().iter().enumerate() {
+        let p = nodes.map(|k| mesh.nodes()[k]);
         let a = mesh.triangle_area(t);
         for (bary, w) in QUADRATURE {
             let x = [
@@ -242,7 +282,8 @@ pub fn body_force_loads(mesh: &Mesh, f: impl Fn([f64; 2]) -> [f64; 2]) -> Vec<f6
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::Diagonal;
+    use crate::mesh::Diagonal;
+    use crate::thickness::ThicknessField;
 
     #[test]
     fn quadrature_is_exact_for_quartics() {
@@ -281,8 +322,8 @@ mod tests {
         ));
         field.mollifier_width = 0.0;
         field.mollifier_spread = 0.5;
-        let el = Elements::new(&mesh, &field, Sampling::Nodal);
-        for (t, nodes) in mesh.triangles.iter().enumerate() {
+        let el = Elements::new(&mesh, &Thickness::nodal_field(field));
+        for (t, nodes) in mesh.triangles().iter().enumerate() {
             let h = nodes.map(|n| el.nodal_thickness[n]);
             // Closed forms for P1 h: ∫ h = |T|/3 Σ h_k, and the row sums
             // Σ_j ∫ h N_i N_j = ∫ h N_i = |T|/12 (Σ h_k + h_i).

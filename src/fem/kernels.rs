@@ -1,0 +1,105 @@
+//! The element kernels of the two half-steps (MODEL.md, Staggered minimisation), in one place:
+//! each fills one element's matrix from the element's data, so that a new energy (a split, a
+//! history field) changes a kernel and nothing of the assembly around it.
+
+use super::{Elements, sym3, unit_stiffness};
+use crate::material::Material;
+use crate::problem::PhaseMass;
+
+/// The degraded elasticity matrix of element `t` for the nodal phase values `s`:
+/// ∫(s²+η)h times the unit P1 stiffness (local dof 2i + a is component a of node i), N/m.
+#[inline]
+pub fn elasticity_matrix(
+    elements: &Elements,
+    t: usize,
+    s: [f64; 3],
+    material: &Material,
+) -> [[f64; 6]; 6] {
+    let weight = elements.degraded_thickness(t, s, material.residual_stiffness);
+    let mut k = unit_stiffness(&elements.grad[t], material.lambda, material.mu);
+    for row in &mut k {
+        for v in row.iter_mut() {
+            *v *= weight;
+        }
+    }
+    k
+}
+
+/// The phase-field matrix of element `t` (eq. 7 times w, integrated): ℓ∫∇N_i·∇N_j +
+/// ∫N_iN_j/(4ℓ) + (ψ/G)∫h N_iN_j, with ψ the driving density per metre of thickness (J/m³)
+/// and the mass terms consistent or lumped. Symmetric, returned in full.
+#[inline]
+pub fn phase_matrix(
+    elements: &Elements,
+    t: usize,
+    psi: f64,
+    material: &Material,
+    mass: PhaseMass,
+) -> [[f64; 3]; 3] {
+    let l = material.length_scale;
+    let quarter_inv_l = 1.0 / (4.0 * l);
+    let inv_g = 1.0 / material.toughness;
+    let area = elements.area[t];
+    let g = &elements.grad[t];
+    let mh = &elements.thickness_mass[t];
+    let mut a = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..=i {
+            a[i][j] = l * area * (g[i][0] * g[j][0] + g[i][1] * g[j][1]);
+        }
+    }
+    match mass {
+        PhaseMass::Consistent => {
+            for i in 0..3 {
+                for j in 0..=i {
+                    let m = if i == j { area / 6.0 } else { area / 12.0 };
+                    a[i][j] += m * quarter_inv_l + psi * inv_g * mh[sym3(i, j)];
+                }
+            }
+        }
+        PhaseMass::Lumped => {
+            for i in 0..3 {
+                let row: f64 = (0..3).map(|j| mh[sym3(i, j)]).sum();
+                a[i][i] += area / 3.0 * quarter_inv_l + psi * inv_g * row;
+            }
+        }
+    }
+    // The upper triangle mirrors the lower one.
+    (a[0][1], a[0][2], a[1][2]) = (a[1][0], a[2][0], a[2][1]);
+    a
+}
+
+/// The right-hand side of eq. 7 on element `t`, per node: ∫N_i/(4ℓ) (the same for both
+/// masses: the lumped mass has the consistent row sums).
+#[inline]
+pub fn phase_load(elements: &Elements, t: usize, material: &Material) -> f64 {
+    elements.area[t] / 3.0 * (1.0 / (4.0 * material.length_scale))
+}
+
+/// The surface energy of element `t`, G∫((1−s)²/(4ℓ) + ℓ|∇s|²), J, with the same mass
+/// integration as [`phase_matrix`].
+#[inline]
+pub fn surface_energy(
+    elements: &Elements,
+    t: usize,
+    s: [f64; 3],
+    material: &Material,
+    mass: PhaseMass,
+) -> f64 {
+    let l = material.length_scale;
+    let area = elements.area[t];
+    let g = &elements.grad[t];
+    let d = s.map(|v| 1.0 - v);
+    let grad = [
+        s[0] * g[0][0] + s[1] * g[1][0] + s[2] * g[2][0],
+        s[0] * g[0][1] + s[1] * g[1][1] + s[2] * g[2][1],
+    ];
+    let m = match mass {
+        PhaseMass::Consistent => {
+            let sum = d[0] + d[1] + d[2];
+            area / 12.0 * (sum * sum + d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        }
+        PhaseMass::Lumped => area / 3.0 * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]),
+    };
+    m / (4.0 * l) + l * area * (grad[0] * grad[0] + grad[1] * grad[1])
+}

@@ -1,0 +1,162 @@
+//! Half-step (a): for fixed s, minimise over u, i.e. solve ∇·[(s²+η)σ(u)] = 0 with the
+//! Dirichlet values and the nodal loads (eq. 6). The step owns its system and its solver
+//! strategy: a fresh sparse Cholesky factor, or conjugate gradients preconditioned by the
+//! last factor while the degradation has drifted little since it was computed.
+
+use super::{ElasticitySolver, SolverError, Timings};
+use crate::fem::dofs::{DofMap, ElementScatter};
+use crate::fem::{Elements, elasticity_dofs, kernels};
+use crate::linalg::{CgWorkspace, Preconditioner, SpdSystem, conjugate_gradient};
+use crate::material::Material;
+use crate::mesh::Mesh;
+use std::time::Instant;
+
+/// Conjugate-gradient iterations with the lagged elasticity factor before giving up and
+/// refactorising; one such iteration costs one triangular solve pair (about a ninth of a
+/// factorisation on the paper's mesh), so beyond this a fresh factor is cheaper.
+const LAGGED_MAX_ITERATIONS: usize = 6;
+
+/// The lagged factor is used only while no node's degradation s² + η has changed by more
+/// than this fraction since the factorisation; beyond that CG needs so many iterations that
+/// a fresh factor is cheaper (measured on the uniform ramp: 0.1 to 0.3 is best, 1e-3 and
+/// 10 both cost about 20 % more).
+const LAGGED_MAX_DRIFT: f64 = 0.1;
+
+/// When the lagged factor needed more than this many iterations, the next elasticity solve
+/// refactorises first.
+const LAGGED_REFACTOR_AFTER: usize = 3;
+
+/// The elasticity system of a run and how it is solved.
+pub struct ElasticityStep {
+    dofs: DofMap,
+    scatter: ElementScatter<6, 21>,
+    system: SpdSystem,
+    rhs: Vec<f64>,
+    /// The solution of the last solve (the next warm start).
+    unknowns: Vec<f64>,
+    work: CgWorkspace,
+    strategy: ElasticitySolver,
+    /// The lagged factor took many iterations last time: refactorise before the next solve.
+    refactor_next: bool,
+    /// The phase field when the matrix was last factorised.
+    s_at_factor: Vec<f64>,
+}
+
+impl ElasticityStep {
+    /// The system of `mesh` with the displacement dofs `fixed` held; `u` holds their values.
+    pub fn new(
+        mesh: &Mesh,
+        fixed: impl IntoIterator<Item = usize>,
+        u: &[f64],
+        strategy: ElasticitySolver,
+    ) -> Result<ElasticityStep, SolverError> {
+        let dofs = DofMap::new(2 * mesh.node_count(), fixed);
+        let local = mesh.triangles().iter().map(elasticity_dofs).collect();
+        let (system, scatter) = ElementScatter::new("elasticity", &dofs, local)?;
+        let n = dofs.unknowns();
+        let mut unknowns = vec![0.0; n];
+        dofs.gather(u, &mut unknowns);
+        Ok(ElasticityStep {
+            rhs: vec![0.0; n],
+            unknowns,
+            work: CgWorkspace::new(n),
+            strategy,
+            refactor_next: false,
+            s_at_factor: vec![1.0; mesh.node_count()],
+            dofs,
+            scatter,
+            system,
+        })
+    }
+
+    /// The numbering of the displacement dofs.
+    pub fn dofs(&self) -> &DofMap {
+        &self.dofs
+    }
+
+    /// Unknowns of the system and entries of its Cholesky factor (0 before the first).
+    pub fn sizes(&self) -> (usize, usize) {
+        (self.system.size(), self.system.factor_nnz())
+    }
+
+    /// Replaces the warm start by the free entries of `u`.
+    pub fn warm_start(&mut self, u: &[f64]) {
+        self.dofs.gather(u, &mut self.unknowns);
+    }
+
+    /// Solves for the free entries of `u` given s, the loads and the fixed entries of `u`.
+    /// `linear_tolerance` is relative to max|u| (see the solver's module doc).
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve(
+        &mut self,
+        mesh: &Mesh,
+        elements: &Elements,
+        material: &Material,
+        s: &[f64],
+        loads: &[f64],
+        u: &mut [f64],
+        linear_tolerance: f64,
+        timings: &mut Timings,
+    ) -> Result<(), SolverError> {
+        let started = Instant::now();
+        self.dofs.gather(loads, &mut self.rhs);
+        let values = self.system.values_mut();
+        values.iter_mut().for_each(|v| *v = 0.0);
+        for (t, nodes) in mesh.triangles().iter().enumerate() {
+            let k = kernels::elasticity_matrix(elements, t, nodes.map(|n| s[n]), material);
+            self.scatter
+                .add(t, &k, &self.dofs, u, values, &mut self.rhs);
+        }
+        let assembled = Instant::now();
+        timings.elasticity_assembly += (assembled - started).as_secs_f64();
+        timings.elasticity_solves += 1;
+        let mut solved = false;
+        if self.strategy == ElasticitySolver::Reuse
+            && self.system.has_factor()
+            && !self.refactor_next
+            && self.degradation_drift(s, material.residual_stiffness) <= LAGGED_MAX_DRIFT
+        {
+            let scale = self.unknowns.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let outcome = conjugate_gradient(
+                &mut self.system,
+                &self.rhs,
+                &mut self.unknowns,
+                Preconditioner::LastFactor,
+                linear_tolerance * scale,
+                LAGGED_MAX_ITERATIONS,
+                &mut self.work,
+            );
+            timings.elasticity_cg_iterations += outcome.iterations;
+            self.refactor_next = outcome.iterations > LAGGED_REFACTOR_AFTER;
+            solved = outcome.converged;
+        }
+        let mut finished = Instant::now();
+        timings.elasticity_solve += (finished - assembled).as_secs_f64();
+        if !solved {
+            self.system.factorize()?;
+            self.s_at_factor.copy_from_slice(s);
+            let factored = Instant::now();
+            timings.elasticity_factor += (factored - finished).as_secs_f64();
+            timings.elasticity_factorizations += 1;
+            self.refactor_next = false;
+            self.unknowns.copy_from_slice(&self.rhs);
+            self.system.solve_in_place(&mut self.unknowns);
+            finished = Instant::now();
+            timings.elasticity_solve += (finished - factored).as_secs_f64();
+        }
+        if !self.unknowns.iter().all(|v| v.is_finite()) {
+            return Err(SolverError::NotFinite("displacement"));
+        }
+        self.dofs.scatter(&self.unknowns, u);
+        Ok(())
+    }
+
+    /// The largest relative change of the degradation s² + η at a node since the last
+    /// factorisation: how far the lagged factor is from the current matrix.
+    fn degradation_drift(&self, s: &[f64], eta: f64) -> f64 {
+        s.iter()
+            .zip(&self.s_at_factor)
+            .map(|(&s, &f)| (s * s - f * f).abs() / (f * f + eta))
+            .fold(0.0, f64::max)
+    }
+}

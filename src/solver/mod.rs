@@ -1,0 +1,502 @@
+//! The staggered minimisation of the phase-field energy (MODEL.md; paper Algorithm 1).
+//!
+//! [`Staggered`] runs the two half-steps of a [`Problem`]: [`elasticity::ElasticityStep`]
+//! (half-step (a)) and [`phase::PhaseStep`] (half-step (b)), each owning its system and its
+//! solver strategy, over one [`State`]; Anderson acceleration ([`anderson`]) combines their
+//! iterates. Sparsity patterns, orderings and symbolic factors are built once in
+//! [`Staggered::new`]; each half-step refills the matrix values in place, refactorises into
+//! owned buffers and solves, allocating nothing. Dirichlet conditions are eliminated (the
+//! constrained unknowns are not in the systems and their values are lifted to the
+//! right-hand side, [`crate::fem::dofs`]), so both systems stay symmetric positive definite.
+
+pub mod anderson;
+pub mod elasticity;
+pub mod phase;
+
+use crate::fem::{Discretisation, Elements};
+use crate::linalg::LinalgError;
+use crate::material::Material;
+use crate::mesh::Mesh;
+use crate::post;
+use crate::problem::{Problem, ProblemError, State};
+use anderson::Anderson;
+use elasticity::ElasticityStep;
+use phase::PhaseStep;
+use serde::{Deserialize, Serialize};
+
+/// A failure of the numerics.
+#[derive(Debug, thiserror::Error)]
+pub enum SolverError {
+    #[error(transparent)]
+    Linalg(#[from] LinalgError),
+    #[error("the {0} solution is not finite (NaN or infinity)")]
+    NotFinite(&'static str),
+    #[error(transparent)]
+    Problem(#[from] ProblemError),
+}
+
+/// Acceleration of the staggered iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Acceleration {
+    /// Plain alternation (Algorithm 1).
+    None,
+    /// Anderson acceleration on the phase field, with a fall-back to the plain step.
+    Anderson,
+}
+
+/// The linear solver of the elasticity half-step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ElasticitySolver {
+    /// A fresh sparse Cholesky factorisation every iteration.
+    Direct,
+    /// Conjugate gradients preconditioned by the last Cholesky factor, warm-started from the
+    /// last u; the matrix is refactorised only when that stops converging fast.
+    Reuse,
+}
+
+/// The linear solver of the phase-field half-step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PhaseSolver {
+    /// A fresh sparse Cholesky factorisation every iteration.
+    Direct,
+    /// Jacobi-preconditioned conjugate gradients warm-started from the last s.
+    Cg,
+}
+
+/// The iterative solves stop when the correction their preconditioner predicts is below
+/// this fraction of the staggered tolerance ϵ at every node: for s in absolute terms, for u
+/// relative to max|u|. A relative error δ in u moves s by at most about δ (Ψ is quadratic in
+/// u, and s = 1/(1 + 4ℓΨ/G) in the homogeneous case), and the preconditioned operators have
+/// condition numbers of order ten or less, so the linear-solver error stays about a hundred
+/// times below what the stopping test can see.
+const LINEAR_TOLERANCE_FRACTION: f64 = 1e-3;
+
+/// Bounds of that fraction times ϵ.
+const LINEAR_TOLERANCE_RANGE: (f64, f64) = (1e-15, 1e-8);
+
+/// The numerical choices of a run that [`Staggered`] needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOptions {
+    pub elasticity: ElasticitySolver,
+    pub phase: PhaseSolver,
+    pub acceleration: Acceleration,
+    pub anderson_depth: usize,
+}
+
+impl Default for SolverOptions {
+    /// The fast defaults: lagged-factor CG for elasticity, Jacobi CG for the phase field,
+    /// Anderson acceleration of depth 5.
+    fn default() -> Self {
+        SolverOptions {
+            elasticity: ElasticitySolver::Reuse,
+            phase: PhaseSolver::Cg,
+            acceleration: Acceleration::Anderson,
+            anderson_depth: 5,
+        }
+    }
+}
+
+impl SolverOptions {
+    /// The paper's plain method: a direct solve of both systems every iteration, no
+    /// acceleration.
+    pub fn plain() -> SolverOptions {
+        SolverOptions {
+            elasticity: ElasticitySolver::Direct,
+            phase: PhaseSolver::Direct,
+            acceleration: Acceleration::None,
+            anderson_depth: 5,
+        }
+    }
+}
+
+/// Time spent in each part of the half-steps, seconds, and counts of the linear solves.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Timings {
+    pub elasticity_assembly: f64,
+    pub elasticity_factor: f64,
+    pub elasticity_solve: f64,
+    pub phase_assembly: f64,
+    pub phase_solve: f64,
+    /// Displacement half-steps done.
+    pub elasticity_solves: usize,
+    /// Numeric factorisations of the elasticity matrix.
+    pub elasticity_factorizations: usize,
+    /// Conjugate-gradient iterations with the lagged elasticity factor.
+    pub elasticity_cg_iterations: usize,
+    /// Phase-field half-steps done.
+    pub phase_solves: usize,
+    /// Conjugate-gradient iterations on the phase field.
+    pub phase_cg_iterations: usize,
+    /// Staggered iterations whose next iterate Anderson acceleration extrapolated, and times
+    /// its safeguard dropped the history (a growing residual or an untrusted step).
+    pub anderson_steps: usize,
+    pub anderson_restarts: usize,
+    /// Accelerated iterates rejected by the energy safeguard (they raised Π).
+    pub anderson_rejections: usize,
+}
+
+/// When to stop the iterations of one load step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StopCriteria {
+    /// ϵ: converged when max|s − s_prev| < ϵ.
+    pub tolerance: f64,
+    /// N: at most this many staggered iterations.
+    pub max_iterations: usize,
+}
+
+/// How the iterations of one load step ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome {
+    /// Staggered iterations done (each one displacement and one phase-field solve).
+    pub iterations: usize,
+    /// max|s − s_prev| of the last iteration.
+    pub max_phase_change: f64,
+    /// Whether max|s − s_prev| fell below the tolerance.
+    pub converged: bool,
+    /// Whether the caller's stop test ended the iterations.
+    pub stopped: bool,
+}
+
+/// Both half-steps of a problem, its state (u, s) and the loads at the current load factor.
+pub struct Staggered {
+    discretisation: Discretisation,
+    options: SolverOptions,
+    elasticity: ElasticityStep,
+    phase: PhaseStep,
+    state: State,
+    /// Nodal forces at load factor 1, N per displacement dof.
+    reference_loads: Vec<f64>,
+    /// Nodal forces now, N per displacement dof.
+    loads: Vec<f64>,
+    /// The driving energy density per element, per metre of thickness (J/m³).
+    driving: Vec<f64>,
+    timings: Timings,
+    /// Accuracy of the iterative linear solves (see [`LINEAR_TOLERANCE_FRACTION`]).
+    linear_tolerance: f64,
+    /// Anderson acceleration and its iterates (free phase-field unknowns).
+    anderson: Option<Anderson>,
+    s_previous: Vec<f64>,
+    s_iterate: Vec<f64>,
+    s_next: Vec<f64>,
+    /// The plain image S(U(x)) of the last accelerated iterate, kept for the safeguard.
+    s_plain: Vec<f64>,
+}
+
+impl Staggered {
+    /// Sets up both half-steps of `problem` (validated first). The state starts intact and at
+    /// rest (s = 1, u = 0) with the Dirichlet values in place, and the loads at factor 0.
+    pub fn new(problem: Problem, options: SolverOptions) -> Result<Staggered, SolverError> {
+        let discretisation = Discretisation::new(problem)?;
+        let problem = &discretisation.problem;
+        let mesh = &problem.mesh;
+        let nn = mesh.node_count();
+        let fixed_dofs = problem.fixed_dofs()?;
+        let fixed_phase = problem.fixed_phase();
+        let mut state = State::intact(nn);
+        for &(d, v) in &fixed_dofs {
+            state.u[d] = v;
+        }
+        for &(n, v) in &fixed_phase {
+            state.s[n] = v;
+        }
+        let elasticity = ElasticityStep::new(
+            mesh,
+            fixed_dofs.iter().map(|f| f.0),
+            &state.u,
+            options.elasticity,
+        )?;
+        let phase = PhaseStep::new(
+            mesh,
+            &discretisation.elements,
+            &problem.material,
+            problem.model.phase_mass,
+            fixed_phase.iter().map(|f| f.0),
+            &state.s,
+            options.phase,
+        )?;
+        let reference_loads = problem.nodal_loads()?;
+        let ns = phase.dofs().unknowns();
+        Ok(Staggered {
+            loads: vec![0.0; 2 * nn],
+            reference_loads,
+            driving: vec![0.0; mesh.triangles().len()],
+            timings: Timings::default(),
+            linear_tolerance: 1e-11,
+            anderson: match options.acceleration {
+                Acceleration::None => None,
+                Acceleration::Anderson => Some(Anderson::new(ns, options.anderson_depth)),
+            },
+            s_previous: state.s.clone(),
+            s_iterate: vec![0.0; ns],
+            s_next: vec![0.0; ns],
+            s_plain: vec![0.0; ns],
+            discretisation,
+            options,
+            elasticity,
+            phase,
+            state,
+        })
+    }
+
+    /// The solver's options.
+    pub fn options(&self) -> &SolverOptions {
+        &self.options
+    }
+
+    /// The problem.
+    pub fn problem(&self) -> &Problem {
+        &self.discretisation.problem
+    }
+
+    /// The problem with its per-element data (what post-processing needs).
+    pub fn discretisation(&self) -> &Discretisation {
+        &self.discretisation
+    }
+
+    /// The mesh.
+    pub fn mesh(&self) -> &Mesh {
+        &self.discretisation.problem.mesh
+    }
+
+    /// The per-element data.
+    pub fn elements(&self) -> &Elements {
+        &self.discretisation.elements
+    }
+
+    /// The material.
+    pub fn material(&self) -> &Material {
+        &self.discretisation.problem.material
+    }
+
+    /// The state (u, s).
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Displacements, m, interleaved (u1, u2) per node.
+    pub fn displacement(&self) -> &[f64] {
+        &self.state.u
+    }
+
+    /// The phase field per node.
+    pub fn phase_field(&self) -> &[f64] {
+        &self.state.s
+    }
+
+    /// Unknowns of the elasticity and phase-field systems.
+    pub fn system_sizes(&self) -> (usize, usize) {
+        (self.elasticity.sizes().0, self.phase.sizes().0)
+    }
+
+    /// Entries of the two Cholesky factors.
+    pub fn factor_sizes(&self) -> (usize, usize) {
+        (self.elasticity.sizes().1, self.phase.sizes().1)
+    }
+
+    /// Sets the loads to `factor` times the problem's loads.
+    pub fn set_load_factor(&mut self, factor: f64) {
+        for (f, r) in self.loads.iter_mut().zip(&self.reference_loads) {
+            *f = factor * r;
+        }
+    }
+
+    /// Sets the nodal forces, N, per displacement dof, directly.
+    pub fn set_loads(&mut self, loads: &[f64]) {
+        self.loads.copy_from_slice(loads);
+    }
+
+    /// The nodal forces, N.
+    pub fn loads(&self) -> &[f64] {
+        &self.loads
+    }
+
+    /// Replaces the phase field on the free nodes (fixed nodes keep their values).
+    pub fn set_phase_field(&mut self, s: &[f64]) {
+        let dofs = self.phase.dofs();
+        for (n, &v) in s.iter().enumerate() {
+            if !dofs.is_fixed(n) {
+                self.state.s[n] = v;
+            }
+        }
+        self.phase.warm_start(&self.state.s);
+    }
+
+    /// Replaces the displacement on the free dofs (fixed dofs keep their values).
+    pub fn set_displacement(&mut self, u: &[f64]) {
+        let dofs = self.elasticity.dofs();
+        for (d, &v) in u.iter().enumerate() {
+            if !dofs.is_fixed(d) {
+                self.state.u[d] = v;
+            }
+        }
+        self.elasticity.warm_start(&self.state.u);
+    }
+
+    /// Replaces the state on the free dofs (as [`Staggered::set_displacement`] and
+    /// [`Staggered::set_phase_field`]).
+    pub fn set_state(&mut self, state: &State) {
+        self.set_displacement(&state.u);
+        self.set_phase_field(&state.s);
+    }
+
+    /// Sets the accuracy of the iterative linear solves from the staggered tolerance ϵ
+    /// (1e-3·ϵ, within [1e-15, 1e-8]); [`Staggered::minimise`] does this itself.
+    pub fn set_linear_tolerance_for(&mut self, staggered_tolerance: f64) {
+        let (lo, hi) = LINEAR_TOLERANCE_RANGE;
+        self.linear_tolerance = (LINEAR_TOLERANCE_FRACTION * staggered_tolerance).clamp(lo, hi);
+    }
+
+    /// Time spent so far in each part of the half-steps.
+    pub fn timings(&self) -> Timings {
+        self.timings
+    }
+
+    /// Starts the timings from zero.
+    pub fn reset_timings(&mut self) {
+        self.timings = Timings::default();
+    }
+
+    /// Half-step (a): minimises over u for the current s (eq. 6).
+    pub fn solve_displacement(&mut self) -> Result<(), SolverError> {
+        let problem = &self.discretisation.problem;
+        self.elasticity.solve(
+            &problem.mesh,
+            &self.discretisation.elements,
+            &problem.material,
+            &self.state.s,
+            &self.loads,
+            &mut self.state.u,
+            self.linear_tolerance,
+            &mut self.timings,
+        )
+    }
+
+    /// Half-step (b): minimises over s for the current u (eq. 7).
+    pub fn solve_phase(&mut self) -> Result<(), SolverError> {
+        let problem = &self.discretisation.problem;
+        self.phase.solve(
+            &problem.mesh,
+            &self.discretisation.elements,
+            &problem.material,
+            &self.state.u,
+            &mut self.state.s,
+            &mut self.driving,
+            self.linear_tolerance,
+            &mut self.timings,
+        )
+    }
+
+    /// Runs staggered iterations (a), (b) until max|s − s_prev| < ϵ, `max_iterations` are
+    /// done, or `stop` (asked after every iteration) says to end. With Anderson
+    /// acceleration, s_prev is the iterate the last iteration started from and the next
+    /// iterate combines the history; the state left is always a plain half-step pair
+    /// (u = U(s_prev), s = S(u)).
+    pub fn minimise(
+        &mut self,
+        criteria: StopCriteria,
+        mut stop: impl FnMut(&Staggered) -> bool,
+    ) -> Result<Outcome, SolverError> {
+        self.set_linear_tolerance_for(criteria.tolerance);
+        self.s_previous.copy_from_slice(&self.state.s);
+        if let Some(anderson) = &mut self.anderson {
+            anderson.reset();
+            self.s_iterate.copy_from_slice(self.phase.unknowns());
+        }
+        let mut outcome = Outcome {
+            iterations: 0,
+            max_phase_change: f64::INFINITY,
+            converged: false,
+            stopped: false,
+        };
+        // After an accelerated step: the total potential of the plain state it replaced,
+        // which the accelerated iterate must not exceed once its u is known.
+        let mut potential_to_beat: Option<f64> = None;
+        while outcome.iterations < criteria.max_iterations {
+            self.solve_displacement()?;
+            if let Some(plain) = potential_to_beat.take() {
+                // Energy safeguard: plain alternation never raises Π, so an extrapolated
+                // iterate that does is rejected for the plain one (one extra elasticity
+                // solve), and the history is dropped.
+                if self.total_potential() > plain + 1e-12 * plain.abs() {
+                    self.phase.set_unknowns(&self.s_plain, &mut self.state.s);
+                    self.s_iterate.copy_from_slice(&self.s_plain);
+                    self.s_previous.copy_from_slice(&self.state.s);
+                    if let Some(anderson) = &mut self.anderson {
+                        anderson.reset();
+                    }
+                    self.timings.anderson_rejections += 1;
+                    self.solve_displacement()?;
+                }
+            }
+            self.solve_phase()?;
+            outcome.iterations += 1;
+            let mut change: f64 = 0.0;
+            for (prev, &now) in self.s_previous.iter().zip(&self.state.s) {
+                change = change.max((now - *prev).abs());
+            }
+            outcome.max_phase_change = change;
+            if stop(self) {
+                outcome.stopped = true;
+                break;
+            }
+            if change < criteria.tolerance {
+                outcome.converged = true;
+                break;
+            }
+            if let Some(anderson) = &mut self.anderson {
+                let restarts = anderson.restarts;
+                let accelerated =
+                    anderson.step(&self.s_iterate, self.phase.unknowns(), &mut self.s_next);
+                self.timings.anderson_restarts += anderson.restarts - restarts;
+                if accelerated {
+                    self.timings.anderson_steps += 1;
+                    self.s_plain.copy_from_slice(self.phase.unknowns());
+                    potential_to_beat = Some(self.total_potential());
+                }
+                self.s_iterate.copy_from_slice(&self.s_next);
+                self.phase.set_unknowns(&self.s_next, &mut self.state.s);
+            }
+            self.s_previous.copy_from_slice(&self.state.s);
+        }
+        Ok(outcome)
+    }
+
+    /// ∫ (s²+η) Ψ(u) dx, J (Ψ = ½σ:ε, whatever drives the phase field).
+    pub fn elastic_energy(&self) -> f64 {
+        post::elastic_energy(&self.discretisation, &self.state)
+    }
+
+    /// G ∫ ((1−s)²/(4ℓ) + ℓ|∇s|²) dx, J, with the same mass integration as the phase-field
+    /// matrix.
+    pub fn surface_energy(&self) -> f64 {
+        post::surface_energy(&self.discretisation, &self.state)
+    }
+
+    /// The work of the nodal loads, Σ f·u, J.
+    pub fn external_work(&self) -> f64 {
+        post::external_work(&self.loads, &self.state.u)
+    }
+
+    /// The total potential Π = E(u, s) − ∫ t·u ds, J (MODEL.md, Staggered minimisation).
+    pub fn total_potential(&self) -> f64 {
+        self.elastic_energy() + self.surface_energy() - self.external_work()
+    }
+
+    /// min s, max s.
+    pub fn phase_range(&self) -> (f64, f64) {
+        self.state.phase_range()
+    }
+
+    /// max over nodes of the displacement's vector norm, m.
+    pub fn max_displacement(&self) -> f64 {
+        self.state.max_displacement()
+    }
+
+    /// The driving density of the last phase-field solve, per element, per metre of thickness.
+    pub fn driving_density(&self) -> &[f64] {
+        &self.driving
+    }
+}

@@ -1,0 +1,158 @@
+//! Half-step (b): for fixed u, minimise over s, i.e. solve
+//! ℓΔs − s(1/(4ℓ) + Ψ(u)/G) = −1/(4ℓ) with the fixed values (eq. 7). The step owns its system
+//! and its solver strategy: Jacobi-preconditioned conjugate gradients warm-started from the
+//! last s (falling back to a direct solve), or a direct solve every time.
+
+use super::{PhaseSolver, SolverError, Timings};
+use crate::fem::dofs::{DofMap, ElementScatter};
+use crate::fem::{Elements, kernels};
+use crate::linalg::{CgWorkspace, Preconditioner, SpdSystem, conjugate_gradient};
+use crate::material::Material;
+use crate::mesh::Mesh;
+use crate::problem::PhaseMass;
+use std::time::Instant;
+
+/// Jacobi-CG iterations on the phase field before falling back to the direct solve.
+const PHASE_CG_MAX_ITERATIONS: usize = 1000;
+
+/// The phase-field system of a run and how it is solved.
+pub struct PhaseStep {
+    dofs: DofMap,
+    scatter: ElementScatter<3, 6>,
+    system: SpdSystem,
+    rhs: Vec<f64>,
+    /// The solution of the last solve (the next warm start).
+    unknowns: Vec<f64>,
+    work: CgWorkspace,
+    inverse_diagonal: Vec<f64>,
+    /// ∫ N_i /(4ℓ) for each unknown.
+    rhs_base: Vec<f64>,
+    strategy: PhaseSolver,
+    mass: PhaseMass,
+}
+
+impl PhaseStep {
+    /// The system of `mesh` with the nodes `fixed` held; `s` holds their values.
+    pub fn new(
+        mesh: &Mesh,
+        elements: &Elements,
+        material: &Material,
+        mass: PhaseMass,
+        fixed: impl IntoIterator<Item = usize>,
+        s: &[f64],
+        strategy: PhaseSolver,
+    ) -> Result<PhaseStep, SolverError> {
+        let dofs = DofMap::new(mesh.node_count(), fixed);
+        let local = mesh.triangles().to_vec();
+        let (system, scatter) = ElementScatter::new("phase-field", &dofs, local)?;
+        let n = dofs.unknowns();
+        let mut rhs_base = vec![0.0; n];
+        for (t, nodes) in mesh.triangles().iter().enumerate() {
+            for &node in nodes {
+                if let Some(k) = dofs.unknown(node) {
+                    rhs_base[k] += kernels::phase_load(elements, t, material);
+                }
+            }
+        }
+        let mut unknowns = vec![0.0; n];
+        dofs.gather(s, &mut unknowns);
+        Ok(PhaseStep {
+            rhs: vec![0.0; n],
+            unknowns,
+            work: CgWorkspace::new(n),
+            inverse_diagonal: vec![0.0; n],
+            rhs_base,
+            strategy,
+            mass,
+            dofs,
+            scatter,
+            system,
+        })
+    }
+
+    /// The numbering of the phase-field nodes.
+    pub fn dofs(&self) -> &DofMap {
+        &self.dofs
+    }
+
+    /// Unknowns of the system and entries of its Cholesky factor (0 before the first).
+    pub fn sizes(&self) -> (usize, usize) {
+        (self.system.size(), self.system.factor_nnz())
+    }
+
+    /// The free values of s from the last solve (or the last [`PhaseStep::set_unknowns`]).
+    pub fn unknowns(&self) -> &[f64] {
+        &self.unknowns
+    }
+
+    /// Replaces the free values of s (the warm start of the next solve) and writes them
+    /// into the full field `s`.
+    pub fn set_unknowns(&mut self, values: &[f64], s: &mut [f64]) {
+        self.unknowns.copy_from_slice(values);
+        self.dofs.scatter(values, s);
+    }
+
+    /// Replaces the warm start by the free entries of `s`.
+    pub fn warm_start(&mut self, s: &[f64]) {
+        self.dofs.gather(s, &mut self.unknowns);
+    }
+
+    /// Solves for the free entries of `s` given u; records the driving density of every
+    /// element (per metre of thickness, J/m³) in `driving`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve(
+        &mut self,
+        mesh: &Mesh,
+        elements: &Elements,
+        material: &Material,
+        u: &[f64],
+        s: &mut [f64],
+        driving: &mut [f64],
+        linear_tolerance: f64,
+        timings: &mut Timings,
+    ) -> Result<(), SolverError> {
+        let started = Instant::now();
+        self.rhs.copy_from_slice(&self.rhs_base);
+        let values = self.system.values_mut();
+        values.iter_mut().for_each(|v| *v = 0.0);
+        for (t, nodes) in mesh.triangles().iter().enumerate() {
+            let psi = material.driving_density(elements.strain(t, *nodes, u));
+            driving[t] = psi;
+            let a = kernels::phase_matrix(elements, t, psi, material, self.mass);
+            self.scatter
+                .add(t, &a, &self.dofs, s, values, &mut self.rhs);
+        }
+        let assembled = Instant::now();
+        timings.phase_assembly += (assembled - started).as_secs_f64();
+        timings.phase_solves += 1;
+        let mut solved = false;
+        if self.strategy == PhaseSolver::Cg {
+            self.system.diagonal(&mut self.inverse_diagonal);
+            for d in &mut self.inverse_diagonal {
+                *d = 1.0 / *d;
+            }
+            let outcome = conjugate_gradient(
+                &mut self.system,
+                &self.rhs,
+                &mut self.unknowns,
+                Preconditioner::Jacobi(&self.inverse_diagonal),
+                linear_tolerance,
+                PHASE_CG_MAX_ITERATIONS,
+                &mut self.work,
+            );
+            timings.phase_cg_iterations += outcome.iterations;
+            solved = outcome.converged;
+        }
+        if !solved {
+            self.system.factorize()?;
+            self.unknowns.copy_from_slice(&self.rhs);
+            self.system.solve_in_place(&mut self.unknowns);
+        }
+        timings.phase_solve += assembled.elapsed().as_secs_f64();
+        if !self.unknowns.iter().all(|v| v.is_finite()) {
+            return Err(SolverError::NotFinite("phase-field"));
+        }
+        self.dofs.scatter(&self.unknowns, s);
+        Ok(())
+    }
+}
