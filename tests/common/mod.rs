@@ -12,6 +12,10 @@ pub fn floecrack(args: &[&str]) -> Output {
 
 /// A small random floe under a traction ramp: 20 × 20 cells, seed 3, 10 kN/m steps; it
 /// breaks within a few load steps and runs in well under a second.
+#[allow(
+    dead_code,
+    reason = "every test binary includes this module; golden.rs has its own cases"
+)]
 pub const SMALL_RAMP: [&str; 12] = [
     "--set",
     "mesh.nx=20",
