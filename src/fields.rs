@@ -3,8 +3,8 @@
 //! through the loading.
 //!
 //! Each step file holds the fields of [`crate::output::state_vtk`] (u, s, h, Ψ and the
-//! degraded stress). vtkio writes the VTU files; the collection is a few lines of XML
-//! written here, as vtkio has no PVD writer.
+//! degraded stress), written by [`crate::vtu`]; the collection is a few lines of plain XML
+//! written here.
 
 use crate::config::Config;
 use crate::experiment::StepRecord;
@@ -120,13 +120,10 @@ impl StepSeries {
     ) -> Result<(), OutputError> {
         let file = format!("{STEPS_DIR}/step-{index:04}.vtu");
         let path = self.dir.join(&file);
-        let mut bytes = Vec::new();
-        state_vtk(solver)
-            .write_xml(&mut bytes)
-            .map_err(|e| OutputError::Write {
-                path: path.clone(),
-                message: format!("{e:?}"),
-            })?;
+        let bytes = state_vtk(solver).map_err(|e| OutputError::Write {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
         write_atomic(&path, &bytes)?;
         let load = step
             .load

@@ -25,3 +25,4 @@ pub mod report;
 pub mod solver;
 pub mod stats;
 pub mod thickness;
+pub mod vtu;

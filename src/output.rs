@@ -6,13 +6,10 @@
 use crate::config::Config;
 use crate::experiment::{Floe, RunReport};
 use crate::solver::Staggered;
+use crate::vtu::{self, DataArray, VtuError};
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use vtkio::model::{
-    Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, UnstructuredGridPiece, Version,
-    VertexNumbers, Vtk,
-};
 
 /// A failure to write an output file.
 #[derive(Debug, thiserror::Error)]
@@ -100,25 +97,23 @@ pub fn write_summary(path: &Path, report: &RunReport) -> Result<(), OutputError>
     write_atomic(path, text.as_bytes())
 }
 
-/// The final fields as an unstructured grid: point data u (m, 3 components with u3 = 0),
-/// s, h (m); cell data Ψ (J/m², ½σ:ε for the element's mean thickness) and the degraded
-/// membrane stress (s²+η)·h·σ (N/m; components xx, yy, xy, averaged over the element).
-pub fn fields_vtk(floe: &Floe) -> Vtk {
+/// The final fields as the bytes of a VTU file ([`crate::vtu`]): point data u (m,
+/// 3 components with u3 = 0), s, h (m); cell data Ψ (J/m², ½σ:ε for the element's mean
+/// thickness) and the degraded membrane stress (s²+η)·h·σ (N/m; components xx, yy, xy,
+/// averaged over the element).
+pub fn fields_vtk(floe: &Floe) -> Result<Vec<u8>, VtuError> {
     state_vtk(floe.solver())
 }
 
 /// The fields of the solver's current state, as [`fields_vtk`] describes them; usable while a
 /// run is in progress (from its per-step callback), when only the solver is at hand.
-pub fn state_vtk(solver: &Staggered) -> Vtk {
+pub fn state_vtk(solver: &Staggered) -> Result<Vec<u8>, VtuError> {
     let mesh = solver.mesh();
     let el = solver.elements();
     let material = solver.material();
     let u = solver.displacement();
     let s = solver.phase_field();
-    let points: Vec<f64> = mesh.nodes.iter().flat_map(|p| [p[0], p[1], 0.0]).collect();
-    let displacement: Vec<f64> = u.chunks_exact(2).flat_map(|c| [c[0], c[1], 0.0]).collect();
-    let connectivity: Vec<u64> = mesh.triangles.iter().flatten().map(|&n| n as u64).collect();
-    let offsets: Vec<u64> = (1..=mesh.triangles.len() as u64).map(|k| 3 * k).collect();
+    let displacement: Vec<[f64; 3]> = u.chunks_exact(2).map(|c| [c[0], c[1], 0.0]).collect();
     let mut stress = [Vec::new(), Vec::new(), Vec::new()];
     for (t, nodes) in mesh.triangles.iter().enumerate() {
         let strain = el.strain(t, *nodes, u);
@@ -130,45 +125,29 @@ pub fn state_vtk(solver: &Staggered) -> Vtk {
         }
     }
     let [sxx, syy, sxy] = stress;
-    Vtk {
-        version: Version::new((1, 0)),
-        title: "floecrack fields".to_string(),
-        byte_order: ByteOrder::LittleEndian,
-        file_path: None,
-        data: DataSet::inline(UnstructuredGridPiece {
-            points: points.into(),
-            cells: Cells {
-                cell_verts: VertexNumbers::XML {
-                    connectivity,
-                    offsets,
-                },
-                types: vec![CellType::Triangle; mesh.triangles.len()],
-            },
-            data: Attributes {
-                point: vec![
-                    Attribute::vectors("u").with_data(displacement),
-                    Attribute::scalars("s", 1).with_data(s.to_vec()),
-                    Attribute::scalars("h", 1).with_data(el.nodal_thickness.clone()),
-                ],
-                cell: vec![
-                    Attribute::scalars("psi", 1).with_data(solver.energy_density_per_element()),
-                    Attribute::scalars("stress_xx", 1).with_data(sxx),
-                    Attribute::scalars("stress_yy", 1).with_data(syy),
-                    Attribute::scalars("stress_xy", 1).with_data(sxy),
-                ],
-            },
-        }),
-    }
+    let psi = solver.energy_density_per_element();
+    vtu::triangle_grid(
+        &mesh.nodes,
+        &mesh.triangles,
+        &[
+            DataArray::vectors("u", &displacement),
+            DataArray::scalars("s", s),
+            DataArray::scalars("h", &el.nodal_thickness),
+        ],
+        &[
+            DataArray::scalars("psi", &psi),
+            DataArray::scalars("stress_xx", &sxx),
+            DataArray::scalars("stress_yy", &syy),
+            DataArray::scalars("stress_xy", &sxy),
+        ],
+    )
 }
 
 /// Writes the final fields as VTU.
 pub fn write_fields(path: &Path, floe: &Floe) -> Result<(), OutputError> {
-    let mut bytes = Vec::new();
-    fields_vtk(floe)
-        .write_xml(&mut bytes)
-        .map_err(|e| OutputError::Write {
-            path: path.to_path_buf(),
-            message: format!("{e:?}"),
-        })?;
+    let bytes = fields_vtk(floe).map_err(|e| OutputError::Write {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
     write_atomic(path, &bytes)
 }

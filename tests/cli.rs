@@ -6,7 +6,9 @@ use std::path::Path;
 use std::process::Output;
 
 mod common;
+mod vtu_reader;
 use common::{SMALL_RAMP, floecrack};
+use vtu_reader::{CELL_FIELDS, POINT_FIELDS};
 
 fn run_small(out: &Path, extra: &[&str]) -> Output {
     let mut args = vec!["run", "--out", out.to_str().unwrap()];
@@ -92,18 +94,39 @@ fn run_writes_the_contracted_outputs() {
             .unwrap()
             .contains("cell size 50 m")
     );
-    let vtu = std::fs::read_to_string(out.join("fields.vtu")).unwrap();
-    assert!(vtu.contains("UnstructuredGrid") && vtu.contains("Name=\"s\""));
-    // ParaView's reader and ours agree on the mesh.
-    let vtk = vtkio::Vtk::import(out.join("fields.vtu")).expect("fields.vtu reads back");
-    match vtk.data {
-        vtkio::model::DataSet::UnstructuredGrid { pieces, .. } => {
-            let piece = pieces[0].load_piece_data(None).unwrap();
-            assert_eq!(piece.num_points(), 441);
-            assert_eq!(piece.cells.types.len(), 800);
-        }
-        _ => panic!("fields.vtu is not an unstructured grid"),
-    }
+    // fields.vtu, read back by an independent parser, holds the mesh and the final state the
+    // summary describes, to the bit (the summary's floats round-trip).
+    let vtu = vtu_reader::read(&out.join("fields.vtu"));
+    assert_eq!((vtu.points, vtu.cells), (441, 800));
+    assert_eq!(vtu.point_layout(), POINT_FIELDS);
+    assert_eq!(vtu.cell_layout(), CELL_FIELDS);
+    let last = steps.last().unwrap();
+    let s = &vtu.point("s").values;
+    let min = s.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = s.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(
+        (min, max),
+        (
+            last["min_phase"].as_f64().unwrap(),
+            last["max_phase"].as_f64().unwrap()
+        )
+    );
+    let max_u = vtu
+        .point("u")
+        .values
+        .chunks_exact(3)
+        .map(|u| {
+            assert_eq!(u[2], 0.0);
+            u[0].hypot(u[1])
+        })
+        .fold(0.0, f64::max);
+    assert_eq!(max_u, last["max_displacement"].as_f64().unwrap());
+    // The thickness reaches the summary's smallest nodal value and never exceeds the intact
+    // 1 m (the default thickness.value).
+    let h = &vtu.point("h").values;
+    let h_min = h.iter().copied().fold(f64::INFINITY, f64::min);
+    assert_eq!(h_min, summary["thickness"]["min"].as_f64().unwrap());
+    assert!(h.iter().all(|&h| h <= 1.0));
 }
 
 #[test]

@@ -8,7 +8,9 @@ use std::path::Path;
 use std::process::Output;
 
 mod common;
+mod vtu_reader;
 use common::{SMALL_RAMP, floecrack};
+use vtu_reader::{CELL_FIELDS, POINT_FIELDS};
 
 fn succeeds(output: &Output) {
     assert!(
@@ -67,59 +69,14 @@ fn count(pixels: &[[u8; 3]], colour: plotters::style::RGBColor) -> usize {
         .count()
 }
 
-/// What a VTU file holds, read back with vtkio.
-struct VtuContents {
-    points: usize,
-    /// Point data: name and number of components.
-    point_data: Vec<(String, usize)>,
-    cell_data: Vec<String>,
-    /// The phase field s.
-    phase: Vec<f64>,
-}
-
-fn read_vtu(path: &Path) -> VtuContents {
-    use vtkio::model::{Attribute, DataSet};
-    let vtk = vtkio::Vtk::import(path).unwrap_or_else(|e| panic!("{}: {e:?}", path.display()));
-    let DataSet::UnstructuredGrid { pieces, .. } = vtk.data else {
-        panic!("{} is not an unstructured grid", path.display());
-    };
-    let piece = pieces[0].load_piece_data(None).expect("inline piece");
-    let mut point_data = Vec::new();
-    let mut phase = Vec::new();
-    for a in &piece.data.point {
-        if let Attribute::DataArray(d) = a {
-            point_data.push((d.name.clone(), d.elem.num_comp() as usize));
-            if d.name == "s" {
-                phase = d.data.clone().cast_into::<f64>().expect("f64 data");
-            }
-        }
-    }
-    let cell_data = piece
-        .data
-        .cell
-        .iter()
-        .filter_map(|a| match a {
-            Attribute::DataArray(d) => Some(d.name.clone()),
-            _ => None,
-        })
-        .collect();
-    VtuContents {
-        points: piece.num_points(),
-        point_data,
-        cell_data,
-        phase,
-    }
-}
-
 #[test]
 fn step_series_reads_back_and_its_collection_lists_every_step_by_load() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let out = dir.path().join("ramp");
     succeeds(&run_into(&out, &SMALL_RAMP, &["--fields", "steps"]));
     let summary = read_json(&out.join("summary.json"));
-    let loads: Vec<f64> = summary["steps"]
-        .as_array()
-        .expect("steps")
+    let steps = summary["steps"].as_array().expect("steps");
+    let loads: Vec<f64> = steps
         .iter()
         .map(|s| s["load"].as_f64().expect("a traction ramp has loads"))
         .collect();
@@ -145,19 +102,29 @@ fn step_series_reads_back_and_its_collection_lists_every_step_by_load() {
         assert_eq!(timestep, *load);
         let file = d.attribute("file").expect("file");
         assert_eq!(file, format!("steps/step-{:04}.vtu", k + 1));
-        let vtu = read_vtu(&out.join(file));
-        assert_eq!(vtu.points, 441);
-        assert_eq!(
-            vtu.point_data,
-            vec![
-                ("u".to_string(), 3),
-                ("s".to_string(), 1),
-                ("h".to_string(), 1)
-            ]
+        assert!(
+            out.join(file).is_file(),
+            "steps.pvd lists {file}, which is missing"
         );
+        // Each step file holds the state its summary step describes: the phase range to the
+        // bit (the summary's floats round-trip).
+        let vtu = vtu_reader::read(&out.join(file));
+        assert_eq!((vtu.points, vtu.cells), (441, 800));
+        assert_eq!(vtu.point_layout(), POINT_FIELDS);
+        assert_eq!(vtu.cell_layout(), CELL_FIELDS);
+        let s = &vtu.point("s").values;
+        let range = (
+            s.iter().copied().fold(f64::INFINITY, f64::min),
+            s.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        );
+        let step = &steps[k];
         assert_eq!(
-            vtu.cell_data,
-            ["psi", "stress_xx", "stress_yy", "stress_xy"]
+            range,
+            (
+                step["min_phase"].as_f64().expect("min_phase"),
+                step["max_phase"].as_f64().expect("max_phase")
+            ),
+            "{file}"
         );
     }
     // No stray step files, and the last step is the final state of fields.vtu, to the bit.
@@ -169,10 +136,15 @@ fn step_series_reads_back_and_its_collection_lists_every_step_by_load() {
         .last()
         .and_then(|d| d.attribute("file"))
         .expect("a step");
-    let last = read_vtu(&out.join(last)).phase;
-    let last_final = read_vtu(&out.join("fields.vtu")).phase;
-    assert_eq!(last.len(), 441);
-    assert_eq!(last, last_final);
+    let last = vtu_reader::read(&out.join(last));
+    let last_final = vtu_reader::read(&out.join("fields.vtu"));
+    for name in ["u", "s", "h"] {
+        assert_eq!(
+            last.point(name).values,
+            last_final.point(name).values,
+            "{name}"
+        );
+    }
 }
 
 #[test]
