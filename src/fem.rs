@@ -296,6 +296,181 @@ mod tests {
         }
     }
 
+    /// ∫_T λ1^a λ2^b λ3^c = 2|T| a! b! c! / (a+b+c+2)!, the exponents given as counts.
+    fn monomial_integral(area: f64, exponents: [u32; 3]) -> f64 {
+        let fact = |n: u32| (1..=n).product::<u32>() as f64;
+        let degree: u32 = exponents.iter().sum();
+        2.0 * area * exponents.iter().map(|&e| fact(e)).product::<f64>() / fact(degree + 2)
+    }
+
+    /// ∫_T λ_i λ_j λ_k by the closed form.
+    fn cubic_integral(area: f64, ijk: [usize; 3]) -> f64 {
+        let mut exponents = [0; 3];
+        for n in ijk {
+            exponents[n] += 1;
+        }
+        monomial_integral(area, exponents)
+    }
+
+    /// Three non-uniform, non-right triangles (counter-clockwise) and a thickness that varies
+    /// from node to node: a Gaussian dip of 0.8 m around a short segment near the origin.
+    fn skewed_mesh_and_field() -> (Mesh, ThicknessField) {
+        let mesh = Mesh {
+            nodes: vec![[0.1, 0.2], [1.3, 0.1], [0.7, 1.1], [2.0, 1.6], [-0.4, 1.5]],
+            triangles: vec![[0, 1, 2], [1, 3, 2], [0, 2, 4]],
+            boundary: Vec::new(),
+        };
+        let mut field = ThicknessField::uniform(1.0);
+        field.segments.push(crate::thickness::Segment {
+            a: [0.0, 0.0],
+            b: [0.1, 0.0],
+            height: 0.2,
+        });
+        field.mollifier_width = 0.0;
+        field.mollifier_spread = 0.5;
+        (mesh, field)
+    }
+
+    #[test]
+    fn thickness_mass_and_degraded_thickness_match_closed_forms_entry_by_entry() {
+        let (mesh, field) = skewed_mesh_and_field();
+        let el = Elements::new(&mesh, &field, Sampling::Nodal);
+        // Nodal phase values inside and outside [0, 1], as the consistent mass produces, and
+        // an η large enough for its term to count.
+        let phase = [[0.9, -0.3, 0.4], [1.05, 0.2, 0.6], [0.0, 0.75, -0.1]];
+        let eta = 0.05;
+        for (t, nodes) in mesh.triangles.iter().enumerate() {
+            let a = el.area[t];
+            assert!(a > 0.0, "triangle {t} is not counter-clockwise");
+            let h = nodes.map(|n| el.nodal_thickness[n]);
+            // The thickness really varies over the element (else M^h is h times the mass).
+            let spread =
+                h.iter().copied().fold(0.0, f64::max) - h.iter().copied().fold(1.0, f64::min);
+            assert!(spread > 0.05, "triangle {t}: h = {h:?}");
+            // M^h_ij = Σ_k h_k ∫λ_k λ_i λ_j for P1 h. The degree-4 rule is exact for these
+            // cubics up to its 15-digit weights, and each entry sums six products of O(|T|)
+            // terms, so 1e-14·|T| is a few units of round-off; a lumped or h-free M^h is off
+            // by O(|T|·0.1).
+            for i in 0..3 {
+                for j in 0..3 {
+                    let exact: f64 = (0..3).map(|k| h[k] * cubic_integral(a, [i, j, k])).sum();
+                    let got = el.thickness_mass[t][sym3(i, j)];
+                    assert!(
+                        (got - exact).abs() < 1e-14 * a,
+                        "triangle {t}, M^h[{i}][{j}]: {got} vs {exact}"
+                    );
+                }
+            }
+            // ∫h = Σ_k h_k ∫λ_k, with ∫λ_k = 2|T|·1!/3! = |T|/3.
+            let hint = h.iter().sum::<f64>() * monomial_integral(a, [1, 0, 0]);
+            assert!((el.thickness_integral[t] - hint).abs() < 1e-14 * a);
+            // ∫(s² + η) h = Σ_ijk s_i s_j h_k ∫λ_i λ_j λ_k + η ∫h: the elasticity weight.
+            let s = phase[t];
+            let mut exact = eta * hint;
+            for i in 0..3 {
+                for j in 0..3 {
+                    for (k, hk) in h.iter().enumerate() {
+                        exact += s[i] * s[j] * hk * cubic_integral(a, [i, j, k]);
+                    }
+                }
+            }
+            let got = el.degraded_thickness(t, s, eta);
+            assert!(
+                (got - exact).abs() < 1e-14 * a,
+                "triangle {t}: ∫(s²+η)h = {got} vs {exact}"
+            );
+        }
+    }
+
+    /// A vertical thin-ice band at x = `center` across a `width` × `height` floe (the segment
+    /// overshoots the floe, so the distance is |x − center|): h = H for |x − center| ≤ d_m,
+    /// then a Gaussian return to 1 m.
+    fn band(center: f64, height: f64, width_m: f64, spread: f64) -> ThicknessField {
+        let mut field = ThicknessField::uniform(1.0);
+        field.segments.push(crate::thickness::Segment {
+            a: [center, -10.0 * height],
+            b: [center, 11.0 * height],
+            height: 0.3,
+        });
+        field.mollifier_width = width_m;
+        field.mollifier_spread = spread;
+        field
+    }
+
+    #[test]
+    fn quadrature_sampling_equals_nodal_where_the_thickness_is_constant_on_the_element() {
+        // On an element where h is constant, h is also its own P1 interpolant, so both
+        // samplings integrate the same function exactly: they agree to round-off. The band
+        // is h = 0.3 for |x − 30| ≤ 3 (on mesh lines), and beyond
+        // |x − 30| ≥ 3 + sqrt(2σ·40) the Gaussian term is below e^−40 ≈ 4e-18, under half an
+        // ulp of 1: h = 1 exactly there. In between the two samplings must differ.
+        let (center, d_m, spread) = (30.0, 3.0, 2.0);
+        let far = d_m + (2.0 * spread * 40.0f64).sqrt();
+        let mesh = Mesh::rectangle(60.0, 6.0, 60, 6, Diagonal::Right);
+        let field = band(center, 6.0, d_m, spread);
+        let nodal = Elements::new(&mesh, &field, Sampling::Nodal);
+        let sampled = Elements::new(&mesh, &field, Sampling::Quadrature);
+        let (mut inside, mut outside, mut largest_between) = (0, 0, 0.0f64);
+        for (t, nodes) in mesh.triangles.iter().enumerate() {
+            let d = nodes.map(|n| (mesh.nodes[n][0] - center).abs());
+            let difference = (0..6)
+                .map(|k| (nodal.thickness_mass[t][k] - sampled.thickness_mass[t][k]).abs())
+                .fold(
+                    (nodal.thickness_integral[t] - sampled.thickness_integral[t]).abs(),
+                    f64::max,
+                );
+            // Entries are O(|T|) = O(0.5 m³); 1e-15 relative is a few ulps.
+            if d.iter().all(|&v| v <= d_m) {
+                inside += 1;
+                assert!(difference < 1e-15, "triangle {t} in the band: {difference}");
+            } else if d.iter().all(|&v| v >= far) {
+                outside += 1;
+                assert!(
+                    difference < 1e-15,
+                    "triangle {t} in intact ice: {difference}"
+                );
+            } else {
+                largest_between = largest_between.max(difference);
+            }
+        }
+        assert!(inside >= 60 && outside >= 60, "{inside} {outside}");
+        assert!(largest_between > 1e-3, "{largest_between}");
+    }
+
+    #[test]
+    fn quadrature_sampling_converges_to_nodal_at_second_order() {
+        // For a smooth h (this one is C¹ with a bounded second derivative: the Gaussian starts
+        // at ξ = 0 with zero slope) the P1 interpolant is O(cell²) from h, so the two
+        // samplings' thickness integrals and M^h differ by O(cell²) per unit area. Summed
+        // over all elements (absolute values, so no cancellation can fake a rate), halving
+        // the cell must divide the difference by 4: observed rates within 0.15 of 2 on cells
+        // of a quarter of the Gaussian width sqrt(2σ) = 2 m and below.
+        let field = band(10.0, 4.0, 1.0, 2.0);
+        let difference = |n: usize| -> f64 {
+            let mesh = Mesh::rectangle(20.0, 4.0, 5 * n, n, Diagonal::Right);
+            let nodal = Elements::new(&mesh, &field, Sampling::Nodal);
+            let sampled = Elements::new(&mesh, &field, Sampling::Quadrature);
+            (0..mesh.triangles.len())
+                .map(|t| {
+                    (nodal.thickness_integral[t] - sampled.thickness_integral[t]).abs()
+                        + (0..6)
+                            .map(|k| {
+                                (nodal.thickness_mass[t][k] - sampled.thickness_mass[t][k]).abs()
+                            })
+                            .sum::<f64>()
+                })
+                .sum()
+        };
+        let errors: Vec<f64> = [8, 16, 32, 64].map(difference).to_vec();
+        let rates: Vec<f64> = errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+        for &r in &rates {
+            assert!(
+                (r - 2.0).abs() < 0.15,
+                "rates {rates:?} (differences {errors:?})"
+            );
+        }
+    }
+
     #[test]
     fn stiffness_annihilates_rigid_motions() {
         let g = [[-1.0, -1.0], [1.0, 0.0], [0.0, 1.0]];

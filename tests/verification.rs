@@ -2,15 +2,15 @@
 //! Each tolerance is argued where it is asserted.
 
 use floecrack::config::{
-    Config, Diagonal, Lame, LoadingKind, MaterialConfig, PhaseBoundary, RightEdge, Sampling,
-    SegmentConfig, ThicknessKind,
+    Config, Diagonal, Lame, LoadingKind, MaterialConfig, PhaseBoundary, PhaseMass, RightEdge,
+    Sampling, SegmentConfig, ThicknessKind,
 };
 use floecrack::experiment::Floe;
 use floecrack::fem::{Elements, QUADRATURE, body_force_loads};
 use floecrack::loading::{boundary_conditions, traction_loads};
 use floecrack::material::Material;
 use floecrack::mesh::{BoundaryTag, Mesh};
-use floecrack::solver::{SolverOptions, Staggered};
+use floecrack::solver::{SolverOptions, Staggered, StopCriteria};
 use floecrack::thickness::ThicknessField;
 
 fn solver_on(
@@ -26,9 +26,9 @@ fn solver_on(
 }
 
 /// The 1D crack profile (MODEL.md): s pinned to 0 on a vertical line of nodes, Ψ = 0, natural
-/// phase condition. Returns (max nodal error against 1 − exp(−|x|/(2ℓ)), surface energy per
-/// metre of crack in units of G).
-fn crack_profile(cell: f64, rows: usize) -> (f64, f64) {
+/// phase condition, with the phase-field mass `mass`. Returns (max nodal error against
+/// 1 − exp(−|x|/(2ℓ)), surface energy per metre of crack in units of G, (min s, max s)).
+fn crack_profile(cell: f64, rows: usize, mass: PhaseMass) -> (f64, f64, (f64, f64)) {
     let half = 30.0;
     let n = (2.0 * half / cell).round() as usize;
     let height = rows as f64 * cell;
@@ -43,7 +43,10 @@ fn crack_profile(cell: f64, rows: usize) -> (f64, f64) {
         mesh,
         &ThicknessField::uniform(1.0),
         material,
-        SolverOptions::default(),
+        SolverOptions {
+            mass,
+            ..SolverOptions::default()
+        },
         &[(0, 0.0), (1, 0.0)],
         &crack,
     );
@@ -57,15 +60,21 @@ fn crack_profile(cell: f64, rows: usize) -> (f64, f64) {
     (
         error,
         solver.surface_energy() / (material.toughness * height),
+        solver.phase_range(),
     )
 }
 
-/// The 1D discrete crack cost per side of the crack, in units of G, for P1 elements of size h
-/// with consistent mass: away from the pinned node d = 1 − s solves the 3-point recurrence
-/// a(d_{k−1} + d_{k+1}) + b d_k = 0, so d_k = r^k, and the energy of one side is b/2 + a r.
-fn discrete_crack_cost_1d(h: f64, l: f64) -> f64 {
-    let a = -l / h + h / (24.0 * l);
-    let b = 2.0 * l / h + h / (6.0 * l);
+/// The 1D discrete crack cost per length, in units of G, for P1 elements of size h. The
+/// energy per unit length of d = 1 − s is dᵀA d with, per node, A_kk = b and A_k,k±1 = a:
+/// from ℓ∫|d'|² (stiffness ℓ/h·[1 −1; −1 1] per element) and ∫d²/(4ℓ), whose element mass is
+/// h/6·[2 1; 1 2] when consistent and h/2·[1 0; 0 1] when lumped. Away from the pinned node d
+/// solves the 3-point recurrence a(d_{k−1} + d_{k+1}) + b d_k = 0, so d_k = r^k, and the
+/// energy of one side is b/2 + a r.
+fn discrete_crack_cost_1d(h: f64, l: f64, mass: PhaseMass) -> f64 {
+    let (a, b) = match mass {
+        PhaseMass::Consistent => (-l / h + h / (24.0 * l), 2.0 * l / h + h / (6.0 * l)),
+        PhaseMass::Lumped => (-l / h, 2.0 * l / h + h / (4.0 * l)),
+    };
     let q = -b / a;
     // The root of r + 1/r = q with |r| < 1.
     let r = if q > 0.0 {
@@ -81,14 +90,14 @@ fn crack_profile_converges_and_costs_match_model() {
     // MODEL.md's discrete costs are the 1D closed form; check that first.
     for (h, cost) in [(5.0, 1.233), (2.5, 1.063), (1.0, 1.010)] {
         assert!(
-            (discrete_crack_cost_1d(h, 1.0) - cost).abs() < 5e-4,
+            (discrete_crack_cost_1d(h, 1.0, PhaseMass::Consistent) - cost).abs() < 5e-4,
             "h = {h}"
         );
     }
     let mut last_error = f64::INFINITY;
     let mut last_cost = f64::INFINITY;
     for cell in [5.0, 2.5, 1.0, 0.5] {
-        let (error, cost) = crack_profile(cell, 64);
+        let (error, cost, _) = crack_profile(cell, 64, PhaseMass::Consistent);
         // The profile error falls as the cells shrink from 5ℓ to ℓ/2 (second order: the
         // measured errors are 0.16, 0.057, 0.0094, 0.0024).
         assert!(
@@ -102,7 +111,7 @@ fn crack_profile_converges_and_costs_match_model() {
         // rows of the one-diagonal mesh couple columns asymmetrically and relax it a little,
         // a one-row boundary layer, so the 2D cost approaches the 1D value as 1/rows
         // (measured: 1.9e-3 at 8 rows, 4.9e-4 at 32 rows for 5 m cells). 64 rows: < 5e-4.
-        let exact_1d = discrete_crack_cost_1d(cell, 1.0);
+        let exact_1d = discrete_crack_cost_1d(cell, 1.0, PhaseMass::Consistent);
         assert!(
             (cost - exact_1d).abs() < 5e-4,
             "cell {cell}: {cost} vs {exact_1d}"
@@ -112,9 +121,50 @@ fn crack_profile_converges_and_costs_match_model() {
     }
     assert!(last_error < 5e-3);
     // The boundary layer shrinks with more rows: the effect is geometric, not an error.
-    let few = (crack_profile(5.0, 8).1 - discrete_crack_cost_1d(5.0, 1.0)).abs();
-    let many = (crack_profile(5.0, 32).1 - discrete_crack_cost_1d(5.0, 1.0)).abs();
+    let exact_5 = discrete_crack_cost_1d(5.0, 1.0, PhaseMass::Consistent);
+    let few = (crack_profile(5.0, 8, PhaseMass::Consistent).1 - exact_5).abs();
+    let many = (crack_profile(5.0, 32, PhaseMass::Consistent).1 - exact_5).abs();
     assert!(many < 0.5 * few);
+}
+
+#[test]
+fn lumped_crack_costs_match_the_lumped_recurrence_and_stay_in_bounds() {
+    // MODEL.md: the lumped mass raises the 1D crack cost to 1.60 G at 5 m cells.
+    assert!((discrete_crack_cost_1d(5.0, 1.0, PhaseMass::Lumped) - 1.601).abs() < 5e-4);
+    let mut last_cost = f64::INFINITY;
+    for cell in [5.0, 2.5, 1.0] {
+        let (_, cost, (lo, hi)) = crack_profile(cell, 64, PhaseMass::Lumped);
+        // As for the consistent mass: a subspace of H¹ and exact integrals (the lumped
+        // surface energy is the lumped quadratic form the solver minimises), so the cost
+        // exceeds G and falls under refinement. Without the consistent mass's coupling along
+        // the diagonals there is no boundary layer: the lumped mass is diagonal and the
+        // right-triangle Laplacian couples a node only to its horizontal and vertical
+        // neighbours (the hypotenuse's cotangent weight is zero), so the x-only profile
+        // solves every row, top and bottom rows included, and the 2D cost is the 1D
+        // recurrence's up to the finite floe (the far ends at 30 m hold d = r^(30/h),
+        // r^(60/h) ≤ 2e-11) and the CG tolerance (measured: 4e-11). 1e-8 is tight.
+        let exact_1d = discrete_crack_cost_1d(cell, 1.0, PhaseMass::Lumped);
+        assert!(cost > 1.0 && cost < last_cost, "cell {cell}: cost {cost}");
+        assert!(
+            (cost - exact_1d).abs() < 1e-8,
+            "cell {cell}: lumped cost {cost} vs {exact_1d}"
+        );
+        // Lumped mass on a mesh without obtuse angles gives an M-matrix (off-diagonals
+        // −ℓ∫∇N_i·∇N_j ≤ 0) with a non-negative right-hand side, and 1 − s solves the same
+        // matrix with a non-negative one: 0 ≤ s ≤ 1 exactly (here a = −ℓ/h < 0, r > 0, a
+        // monotone profile). The phase CG stops when its predicted correction is below 1e-11
+        // at every node, with a Jacobi-preconditioned condition number of order ten, so
+        // 1e-9 bounds its error.
+        assert!(
+            lo > -1e-9 && hi < 1.0 + 1e-9,
+            "cell {cell}: s in [{lo}, {hi}]"
+        );
+        last_cost = cost;
+    }
+    // The consistent mass does overshoot on 5 m cells (a > 0, so r ≈ −1/148 < 0: s next to
+    // the crack is 1 − r ≈ 1.0068): the bound above is a property of lumping.
+    let (_, _, (_, hi)) = crack_profile(5.0, 64, PhaseMass::Consistent);
+    assert!(hi > 1.005, "consistent max s = {hi}");
 }
 
 /// Both displacement components of every boundary node held at `exact`.
@@ -260,8 +310,8 @@ fn manufactured_solution_converges_at_the_optimal_rates() {
 }
 
 /// A configuration for the homogeneous uniaxial state: roller right edge, natural phase
-/// condition, uniform thickness, a small mesh (the state is exact on any mesh).
-fn homogeneous_config(lame: Lame) -> Config {
+/// condition, uniform thickness `h0`, a small mesh (the state is exact on any mesh).
+fn homogeneous_config(lame: Lame, h0: f64) -> Config {
     let mut c = Config::default();
     c.floe.width = 1000.0;
     c.floe.height = 600.0;
@@ -270,96 +320,147 @@ fn homogeneous_config(lame: Lame) -> Config {
     c.boundary.right = RightEdge::Roller;
     c.solver.phase_bc = PhaseBoundary::Natural;
     c.material.lame = lame;
+    c.thickness.value = h0;
     c
+}
+
+/// The membrane modulus h0·E′ (N/m) of uniform ice of thickness `h0`: Ψ per unit area is
+/// h0·Ψ₁ (MODEL.md, eq. 8) while G is not scaled by h, so the h = 1 branch holds with E′
+/// replaced by h0·E′: s = 1/(1 + 2ℓh0E′e²/G), stress (s² + η)h0E′e, peak strain
+/// 1/sqrt(6ℓh0E′/G) and peak stress (9/16)·sqrt(h0E′G/(6ℓ)) = √h0 times the h = 1 peak.
+fn membrane_modulus(material: &Material, h0: f64) -> f64 {
+    h0 * material.uniaxial_modulus()
+}
+
+/// Runs the homogeneous floe of thickness `h0` under tension at strains below, at and beyond
+/// the peak strain and compares s and the stress with the exact branch.
+fn check_exact_branch(lame: Lame, h0: f64) {
+    let base = homogeneous_config(lame, h0);
+    let material = Material::from_config(&base.material);
+    let e_modulus = membrane_modulus(&material, h0);
+    let (g, l, eta) = (
+        material.toughness,
+        material.length_scale,
+        material.residual_stiffness,
+    );
+    let peak_strain = 1.0 / (6.0 * l * e_modulus / g).sqrt();
+    // Below, at and beyond the peak strain.
+    for factor in [0.5, 1.0, 2.0, 4.0] {
+        let strain = factor * peak_strain;
+        let mut c = base.clone();
+        c.loading.kind = LoadingKind::Tension;
+        c.loading.displacement = Some(strain * c.floe.width);
+        c.resolve();
+        let mut floe = Floe::new(&c).unwrap();
+        let report = floe.run(|_, _| {}).unwrap();
+        let s_exact = 1.0 / (1.0 + 2.0 * l * e_modulus * strain * strain / g);
+        let stress_exact = (s_exact * s_exact + eta) * e_modulus * strain;
+        // The discrete state is exactly homogeneous (a linear u and a constant s solve
+        // both discrete equations), so only round-off separates it from the exact branch.
+        for &s in floe.solver().phase_field() {
+            assert!(
+                (s - s_exact).abs() < 1e-6 * s_exact,
+                "{lame:?} h0 = {h0} e = {factor} e_c: s = {s} vs {s_exact}"
+            );
+        }
+        let stress = report.steps[0].reaction / c.floe.height;
+        assert!(
+            (stress - stress_exact).abs() < 1e-6 * stress_exact,
+            "{lame:?} h0 = {h0} e = {factor} e_c: {stress} vs {stress_exact}"
+        );
+    }
 }
 
 #[test]
 fn homogeneous_damage_follows_the_exact_branch() {
     for lame in [Lame::Paper, Lame::PlaneStress] {
-        let base = homogeneous_config(lame);
-        let material = Material::from_config(&base.material);
-        let e_modulus = material.uniaxial_modulus();
-        let (g, l, eta) = (
-            material.toughness,
-            material.length_scale,
-            material.residual_stiffness,
-        );
-        let peak_strain = 1.0 / (6.0 * l * e_modulus / g).sqrt();
-        // Below, at and beyond the peak strain.
-        for factor in [0.5, 1.0, 2.0, 4.0] {
-            let strain = factor * peak_strain;
-            let mut c = base.clone();
-            c.loading.kind = LoadingKind::Tension;
-            c.loading.displacement = Some(strain * c.floe.width);
-            c.resolve();
-            let mut floe = Floe::new(&c).unwrap();
-            let report = floe.run(|_, _| {}).unwrap();
-            let s_exact = 1.0 / (1.0 + 2.0 * l * e_modulus * strain * strain / g);
-            let stress_exact = (s_exact * s_exact + eta) * e_modulus * strain;
-            // The discrete state is exactly homogeneous (a linear u and a constant s solve
-            // both discrete equations), so only round-off separates it from the exact branch.
-            for &s in floe.solver().phase_field() {
-                assert!(
-                    (s - s_exact).abs() < 1e-6 * s_exact,
-                    "{lame:?} e = {factor} e_c"
-                );
-            }
-            let stress = report.steps[0].reaction / c.floe.height;
-            assert!(
-                (stress - stress_exact).abs() < 1e-6 * stress_exact,
-                "{lame:?} e = {factor} e_c: {stress} vs {stress_exact}"
-            );
+        check_exact_branch(lame, 1.0);
+    }
+}
+
+#[test]
+fn homogeneous_damage_follows_the_exact_branch_in_thin_ice() {
+    // h0 ≠ 1 separates Ψ = h·Ψ₁ from Ψ₁ and the thickness mass M^h from the plain mass:
+    // dropping h from the driving energy moves s to the h = 1 branch, 1/(1 + 2ℓE′e²/G).
+    for lame in [Lame::Paper, Lame::PlaneStress] {
+        check_exact_branch(lame, 0.25);
+    }
+}
+
+/// The 1 kN/m ramp from `start` on the homogeneous floe of thickness `h0`: it holds at
+/// `holds` on the stable branch and breaks at `breaks`.
+fn check_ramp(lame: Lame, h0: f64, start: f64, holds: f64, breaks: f64) {
+    let mut c = homogeneous_config(lame, h0);
+    c.loading.start = start;
+    c.loading.step = 1e3;
+    c.loading.max = breaks + 8e3;
+    c.solver.tolerance = 1e-10;
+    c.resolve();
+    let material = Material::from_config(&c.material);
+    let peak = material.homogeneous_peak_stress() * h0.sqrt();
+    assert!(
+        holds < peak && peak < breaks,
+        "{lame:?} h0 = {h0}: peak {peak}"
+    );
+    let mut floe = Floe::new(&c).unwrap();
+    let report = floe.run(|_, _| {}).unwrap();
+    assert_eq!(report.critical_load, Some(breaks), "{lame:?} h0 = {h0}");
+    let last_held = &report.steps[report.steps.len() - 2];
+    assert_eq!(last_held.load, Some(holds));
+    assert!(last_held.converged && !last_held.fractured);
+    // At the last load held the state is on the stable homogeneous branch: solve
+    // L = (s(e)² + η)E_h e for e below the peak strain by bisection and compare s. The
+    // iteration stopped at max|Δs| < 1e-10 with contraction factor ≤ 0.95 there, so s
+    // is within 2e-9 of its fixed point; 1e-7 leaves room.
+    let (e_mod, g, l, eta) = (
+        membrane_modulus(&material, h0),
+        material.toughness,
+        material.length_scale,
+        material.residual_stiffness,
+    );
+    let s_of = |e: f64| 1.0 / (1.0 + 2.0 * l * e_mod * e * e / g);
+    let (mut lo, mut hi) = (0.0, 1.0 / (6.0 * l * e_mod / g).sqrt());
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if (s_of(mid).powi(2) + eta) * e_mod * mid < holds {
+            lo = mid;
+        } else {
+            hi = mid;
         }
     }
+    let s_exact = s_of(lo);
+    assert!(
+        (last_held.min_phase - s_exact).abs() < 1e-7,
+        "{lame:?} h0 = {h0}"
+    );
+    assert!(
+        (last_held.max_phase - s_exact).abs() < 1e-7,
+        "{lame:?} h0 = {h0}"
+    );
 }
 
 #[test]
 fn homogeneous_ramp_brackets_the_peak_stress() {
     for (lame, holds, breaks) in [(Lame::Paper, 72e3, 73e3), (Lame::PlaneStress, 68e3, 69e3)] {
-        let mut c = homogeneous_config(lame);
-        c.loading.start = 66e3;
-        c.loading.step = 1e3;
-        c.loading.max = 80e3;
-        c.solver.tolerance = 1e-10;
-        c.resolve();
-        let material = Material::from_config(&c.material);
-        let peak = material.homogeneous_peak_stress();
-        assert!(holds < peak && peak < breaks);
-        let mut floe = Floe::new(&c).unwrap();
-        let report = floe.run(|_, _| {}).unwrap();
-        assert_eq!(report.critical_load, Some(breaks), "{lame:?}");
-        let last_held = &report.steps[report.steps.len() - 2];
-        assert_eq!(last_held.load, Some(holds));
-        assert!(last_held.converged && !last_held.fractured);
-        // At the last load held the state is on the stable homogeneous branch: solve
-        // L = (s(e)² + η)E'e for e below the peak strain by bisection and compare s. The
-        // iteration stopped at max|Δs| < 1e-10 with contraction factor ≤ 0.95 there, so s
-        // is within 2e-9 of its fixed point; 1e-7 leaves room.
-        let (e_mod, g, l, eta) = (
-            material.uniaxial_modulus(),
-            material.toughness,
-            material.length_scale,
-            material.residual_stiffness,
-        );
-        let s_of = |e: f64| 1.0 / (1.0 + 2.0 * l * e_mod * e * e / g);
-        let (mut lo, mut hi) = (0.0, 1.0 / (6.0 * l * e_mod / g).sqrt());
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if (s_of(mid).powi(2) + eta) * e_mod * mid < holds {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        let s_exact = s_of(lo);
-        assert!((last_held.min_phase - s_exact).abs() < 1e-7, "{lame:?}");
-        assert!((last_held.max_phase - s_exact).abs() < 1e-7, "{lame:?}");
+        check_ramp(lame, 1.0, 66e3, holds, breaks);
     }
 }
 
-/// A small floe with one vertical thin line, loaded past its critical state, whose total
-/// potential is recorded after every half-step of `iterations` staggered iterations.
-fn potentials(kind: LoadingKind) -> Vec<f64> {
+#[test]
+fn homogeneous_ramp_brackets_the_thin_ice_peak_stress() {
+    // At h0 = 0.25 the peak is √0.25 = 1/2 of the h = 1 peak: 36.11 kN/m (`paper`), 34.44
+    // kN/m (`plane-stress`), quoted to four digits. The load/peak ratios at the last load held
+    // (0.997, 0.987) are those of the h = 1 ramps, so the iteration behaves the same.
+    let material = Material::from_config(&MaterialConfig::default());
+    assert!((material.homogeneous_peak_stress() * 0.5 / 36.11e3 - 1.0).abs() < 1e-4);
+    for (lame, holds, breaks) in [(Lame::Paper, 36e3, 37e3), (Lame::PlaneStress, 34e3, 35e3)] {
+        check_ramp(lame, 0.25, 30e3, holds, breaks);
+    }
+}
+
+/// The small floe with one vertical thin line of the energy tests (200 m, 10 m cells,
+/// D = 4e-3 m, 80 kN/m under traction), set up with `options`.
+fn line_floe(kind: LoadingKind, options: SolverOptions) -> Staggered {
     let mut c = Config::default();
     c.floe.width = 200.0;
     c.floe.height = 200.0;
@@ -382,11 +483,18 @@ fn potentials(kind: LoadingKind) -> Vec<f64> {
         mesh,
         &thickness,
         material,
-        SolverOptions::default(),
+        options,
         &bc.fixed_dofs,
         &bc.fixed_nodes,
     );
     solver.set_loads(&loads);
+    solver
+}
+
+/// The line floe loaded past its critical state, whose total potential is recorded after
+/// every half-step of 40 plain staggered iterations.
+fn potentials(kind: LoadingKind) -> Vec<f64> {
+    let mut solver = line_floe(kind, SolverOptions::default());
     let mut pi = vec![solver.total_potential()];
     for _ in 0..40 {
         solver.solve_displacement().unwrap();
@@ -420,6 +528,57 @@ fn total_potential_never_increases() {
         }
         // And it falls by far more than round-off: the test sees the crack grow.
         assert!(pi[pi.len() - 1] < pi[1] - 1e-3 * scale, "{kind:?}");
+    }
+}
+
+#[test]
+fn total_potential_never_increases_over_the_accepted_iterates() {
+    // The production loop (Anderson acceleration, CG solves warm-started from the last
+    // iterate, the lagged elasticity factor), recorded by the stop callback after every
+    // iteration. Each recorded state is a plain pair (U(x), S(U(x))) of the iterate x the
+    // iteration started from. Π(U(x), x) ≤ Π of the last recorded state: for the plain x by
+    // the two half-steps, for an extrapolated x by the energy safeguard (which lets it pass
+    // with 1e-12·|Π| of slack); then S lowers Π further. CG warm-started from the previous
+    // iterate lowers the quadratic energy at every iteration, so inexact solves cannot raise Π
+    // either. What remains is the safeguard's slack and round-off in Π, a sum of ~1e3
+    // element terms: 1e-10 of the largest |Π| is a margin of 100 over the slack.
+    for (kind, iterations) in [
+        (LoadingKind::Tension, 2000),
+        (LoadingKind::TractionRamp, 400),
+    ] {
+        let mut solver = line_floe(kind, SolverOptions::default());
+        let mut pi = Vec::new();
+        solver
+            .minimise(
+                StopCriteria {
+                    tolerance: 1e-9,
+                    max_iterations: iterations,
+                },
+                |s| {
+                    pi.push(s.total_potential());
+                    false
+                },
+            )
+            .unwrap();
+        let timings = solver.timings();
+        assert!(
+            solver.phase_range().0 < 1e-3,
+            "{kind:?}: the floe did not crack: min s = {}",
+            solver.phase_range().0
+        );
+        // The acceleration was used, so the test sees its iterates.
+        assert!(timings.anderson_steps > 0, "{kind:?}: no accelerated step");
+        let scale = pi.iter().map(|p| p.abs()).fold(0.0, f64::max);
+        for (k, w) in pi.windows(2).enumerate() {
+            assert!(
+                w[1] <= w[0] + 1e-10 * scale,
+                "{kind:?} iteration {k}: {} -> {}",
+                w[0],
+                w[1]
+            );
+        }
+        // And it falls by far more than round-off: the test sees the crack grow.
+        assert!(pi[pi.len() - 1] < pi[0] - 1e-3 * scale, "{kind:?}");
     }
 }
 
@@ -497,15 +656,90 @@ fn random_network_matches_golden_values_and_draw_order() {
     assert_eq!(segments.len(), 10);
     // Golden values for seed 1, stream 0 (rand 0.10.5, rand_chacha 0.10.0); a release of
     // either crate that changes the stream shows up here.
-    let first = segments[0];
-    for (got, want) in [
-        (first.a[0], 697.9593387366609),
-        (first.a[1], 285.45021122015),
-        (first.b[0], 107.0119885930352),
-        (first.b[1], -124.68279336058602),
-        (first.height, 0.28369059130373764),
-    ] {
-        assert!((got - want).abs() < 1e-9, "{got} vs {want}");
+    // Every segment of the default seed, [a_x, a_y, b_x, b_y, H] (m), printed once from
+    // the build of this test: they freeze the whole draw order (c_x, c_y, θ, b, H per
+    // segment), not only its first five numbers. The endpoints pass through one sin_cos;
+    // 1e-9 m is far above a libm's last-bit differences (1e-13 m here) and far below any
+    // change of draws (a different draw moves a segment by metres).
+    const GOLDEN: [[f64; 5]; 10] = [
+        [
+            697.9593387366609,
+            285.45021122015,
+            107.0119885930352,
+            -124.68279336058602,
+            0.28369059130373764,
+        ],
+        [
+            315.89680180666414,
+            -101.67915704467742,
+            1105.3236455555532,
+            1023.855503458509,
+            0.7066240720855618,
+        ],
+        [
+            173.48537542416767,
+            353.75006599136833,
+            793.0289372508366,
+            800.6682082760476,
+            0.45345972465534234,
+        ],
+        [
+            -336.36165486753316,
+            1369.6529633188538,
+            896.8191054154579,
+            612.411783484138,
+            0.13324391242530798,
+        ],
+        [
+            548.9215949666992,
+            325.87146461570364,
+            138.4466275742586,
+            634.7330299172565,
+            0.04891968420549486,
+        ],
+        [
+            218.57610824585703,
+            233.22407179524998,
+            151.68293889373422,
+            817.8258707681794,
+            0.10045458891458559,
+        ],
+        [
+            571.2978821367003,
+            355.4971801844512,
+            1410.73566768241,
+            1034.493420206604,
+            0.7307476136117299,
+        ],
+        [
+            404.05418869507264,
+            314.5817764775245,
+            1005.246880649444,
+            132.2599753203009,
+            0.6325227106342147,
+        ],
+        [
+            448.83969691421373,
+            840.6436353283159,
+            1158.9379845442677,
+            322.0476709383617,
+            0.4768371818738736,
+        ],
+        [
+            1197.1466614873277,
+            616.3439864843008,
+            647.2313008115616,
+            60.74300294033418,
+            0.22682901826571544,
+        ],
+    ];
+    for (k, (got, want)) in segments.iter().zip(&GOLDEN).enumerate() {
+        for (g, w) in [got.a[0], got.a[1], got.b[0], got.b[1], got.height]
+            .into_iter()
+            .zip(want)
+        {
+            assert!((g - w).abs() < 1e-9, "segment {k}: {g} vs {w}");
+        }
     }
     // The draw order (MODEL.md): per segment c_x, c_y, θ, b, H, uniform on their ranges.
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);

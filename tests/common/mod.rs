@@ -1,5 +1,8 @@
 //! Helpers shared by the end-to-end tests of the `floecrack` binary.
 
+// Each test binary compiles this module and uses only some of it.
+#![allow(dead_code)]
+
 use std::process::{Command, Output};
 
 /// Runs the binary built for these tests with `args`.
