@@ -8,7 +8,6 @@
 //! To regenerate after an intended, explained numerical change:
 //! `FLOECRACK_BLESS=1 cargo test --release --test golden` (and say why in the commit).
 
-#[allow(dead_code)]
 mod common;
 
 use common::floecrack;

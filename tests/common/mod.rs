@@ -1,5 +1,8 @@
 //! Helpers shared by the end-to-end tests of the `floecrack` binary.
 
+// Each test binary compiles this module and uses only some of it.
+#![allow(dead_code)]
+
 use std::process::{Command, Output};
 
 /// Runs the binary built for these tests with `args`.
@@ -12,10 +15,6 @@ pub fn floecrack(args: &[&str]) -> Output {
 
 /// A small random floe under a traction ramp: 20 × 20 cells, seed 3, 10 kN/m steps; it
 /// breaks within a few load steps and runs in well under a second.
-#[allow(
-    dead_code,
-    reason = "every test binary includes this module; golden.rs has its own cases"
-)]
 pub const SMALL_RAMP: [&str; 12] = [
     "--set",
     "mesh.nx=20",
