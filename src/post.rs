@@ -87,7 +87,9 @@ pub fn reaction(d: &Discretisation, state: &State, loads: &[f64], weights: &[f64
 /// stress (s²+η)·h·σ averaged over the element (N/m; xx, yy, xy).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ElementFields {
+    /// Ψ per element, J/m².
     pub psi: Vec<f64>,
+    /// The degraded membrane stress per element, N/m: [xx, yy, xy].
     pub stress: Vec<[f64; 3]>,
 }
 

@@ -45,7 +45,9 @@ pub enum PhaseMass {
 /// The options of the model that are not material constants.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModelOptions {
+    /// The phase-field boundary condition on the whole boundary.
     pub phase_boundary: PhaseBoundary,
+    /// The mass term of the phase-field equation.
     pub phase_mass: PhaseMass,
 }
 
@@ -62,8 +64,11 @@ impl Default for ModelOptions {
 /// Which displacement components a Dirichlet condition holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Component {
+    /// u1 only.
     X,
+    /// u2 only.
     Y,
+    /// Both components.
     Both,
 }
 
@@ -91,8 +96,11 @@ pub enum Target {
 /// A dof already held by an earlier condition keeps the earlier value.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Dirichlet {
+    /// Where the condition holds.
     pub target: Target,
+    /// Which components it holds.
     pub component: Component,
+    /// The prescribed displacement, m.
     pub value: f64,
 }
 
@@ -142,9 +150,19 @@ impl std::fmt::Debug for Traction {
 #[derive(Debug, Clone)]
 pub enum Load {
     /// A traction (force per metre of boundary, N/m) on the patch called `patch`.
-    Traction { patch: String, traction: Traction },
+    Traction {
+        /// The patch's name.
+        patch: String,
+        /// N/m.
+        traction: Traction,
+    },
     /// A force (N) at a node.
-    Nodal { node: usize, force: [f64; 2] },
+    Nodal {
+        /// The node's index.
+        node: usize,
+        /// N.
+        force: [f64; 2],
+    },
 }
 
 impl Load {
@@ -188,9 +206,13 @@ pub enum ProblemError {
 /// A floe problem: everything the solver needs, as data.
 #[derive(Debug, Clone)]
 pub struct Problem {
+    /// The floe's triangulation (m) with its named boundary patches.
     pub mesh: Mesh,
+    /// The ice thickness h(x), m.
     pub thickness: Thickness,
+    /// The elastic and fracture constants.
     pub material: Material,
+    /// The phase-field boundary condition and mass.
     pub model: ModelOptions,
     /// Prescribed displacements, applied in order.
     pub dirichlet: Vec<Dirichlet>,
@@ -199,6 +221,7 @@ pub struct Problem {
     pub phase_dirichlet: Vec<(usize, f64)>,
     /// The loads at load factor 1.
     pub loads: Vec<Load>,
+    /// How the floe is held.
     pub support: Support,
 }
 
@@ -438,7 +461,9 @@ impl Problem {
 /// The unknowns of a floe: displacement (m, interleaved u1, u2 per node) and phase field.
 #[derive(Debug, Clone, PartialEq)]
 pub struct State {
+    /// Displacements, m: u1 of node k at 2k, u2 at 2k + 1.
     pub u: Vec<f64>,
+    /// The phase field per node (1 intact, 0 broken).
     pub s: Vec<f64>,
 }
 

@@ -81,7 +81,9 @@ pub const fn sym3(i: usize, j: usize) -> usize {
 /// A problem with its per-element data: what the solver and the post-processing share.
 #[derive(Debug, Clone)]
 pub struct Discretisation {
+    /// The problem, validated.
     pub problem: Problem,
+    /// Its per-element geometry and thickness integrals.
     pub elements: Elements,
 }
 
@@ -237,7 +239,7 @@ pub fn elasticity_dofs(nodes: &[usize; 3]) -> [usize; 6] {
 }
 
 /// The P1 elasticity matrix of a triangle for unit weight: entry ((i,a),(j,b)) is
-/// λ g_i[a] g_j[b] + μ (δ_ab g_i·g_j + g_i[b] g_j[a]); multiply by ∫(s²+η)h.
+/// `λ g_i[a] g_j[b] + μ (δ_ab g_i·g_j + g_i[b] g_j[a])`; multiply by ∫(s²+η)h.
 /// Local dof 2i + a is component a of node i.
 #[inline]
 pub fn unit_stiffness(g: &[[f64; 2]; 3], lambda: f64, mu: f64) -> [[f64; 6]; 6] {
