@@ -11,6 +11,9 @@ pub const PAPER_POISSON_RATIO: f64 = 0.3;
 pub const PAPER_TOUGHNESS: f64 = 10.0;
 pub const PAPER_LENGTH_SCALE: f64 = 1.0;
 pub const PAPER_RESIDUAL_STIFFNESS: f64 = 1e-6;
+/// The density of sea ice, kg/m³ (used for the rigid-body inertia of free floes and the
+/// masses of fragments).
+pub const ICE_DENSITY: f64 = 917.0;
 
 /// How the Lamé parameters follow from E and ν (MODEL.md, Unknowns and energy).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -47,6 +50,8 @@ pub struct Material {
     pub residual_stiffness: f64,
     /// Which Ψ drives the phase field.
     pub psi: PsiForm,
+    /// ρ, kg/m³.
+    pub density: f64,
 }
 
 impl Default for Material {
@@ -75,6 +80,7 @@ impl Material {
             length_scale: PAPER_LENGTH_SCALE,
             residual_stiffness: PAPER_RESIDUAL_STIFFNESS,
             psi: PsiForm::Consistent,
+            density: ICE_DENSITY,
         }
     }
 

@@ -2,7 +2,7 @@
 //! pictures and the tests: the energies (MODEL.md, eq. 3), forces on any set of nodes in any
 //! direction, and Ψ and the degraded stress per element.
 
-use crate::fem::{Discretisation, kernels, unit_stiffness};
+use crate::fem::{Discretisation, kernels, sym3, unit_stiffness};
 use crate::fem::{Elements, elasticity_dofs};
 use crate::problem::State;
 
@@ -109,4 +109,153 @@ pub fn element_fields(d: &Discretisation, state: &State) -> ElementFields {
         stress.push(sigma.map(|c| weight * c));
     }
     ElementFields { psi, stress }
+}
+
+/// The rigid-body acceleration that balances a free floe's loads (inertia relief, MODEL.md):
+/// a(x) = a0 + α ẑ × (x − x_c), from m·a0 = F and I_c·α = T_c, and the nodal loads of the
+/// body force −ρ h a(x) that make the loads self-equilibrated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InertiaRelief {
+    /// ρ∫h, kg.
+    pub mass: f64,
+    /// The centre of mass x_c, m.
+    pub centre: [f64; 2],
+    /// ρ∫h |x − x_c|², kg m².
+    pub polar_moment: f64,
+    /// a0, m/s².
+    pub acceleration: [f64; 2],
+    /// α, 1/s².
+    pub angular_acceleration: f64,
+    /// The body force's consistent nodal loads, N per displacement dof.
+    pub nodal_loads: Vec<f64>,
+}
+
+/// The inertia relief of the nodal forces `loads` on the floe of `d`. Since a(x) is linear and
+/// h is P1, ∫ρh a N_i = ρ Σ_j M^h_ij a(x_j) exactly, and the mass, centre and polar moment
+/// are integrated with the same M^h, so the relieved loads have zero net force and torque to
+/// round-off.
+pub fn inertia_relief(d: &Discretisation, loads: &[f64]) -> InertiaRelief {
+    let (mesh, el) = (&d.problem.mesh, &d.elements);
+    let rho = d.problem.material.density;
+    let x = mesh.nodes();
+    // Σ over element pairs (i, j) of M^h_ij g(i, j).
+    let pair_sum = |g: &dyn Fn(usize, usize) -> f64| -> f64 {
+        let mut total = 0.0;
+        for (t, nodes) in mesh.triangles().iter().enumerate() {
+            let m = &el.thickness_mass[t];
+            for i in 0..3 {
+                for j in 0..3 {
+                    total += m[sym3(i, j)] * g(nodes[i], nodes[j]);
+                }
+            }
+        }
+        total
+    };
+    let mass = rho * pair_sum(&|_, _| 1.0);
+    let centre = [
+        rho * pair_sum(&|_, j| x[j][0]) / mass,
+        rho * pair_sum(&|_, j| x[j][1]) / mass,
+    ];
+    let r = |k: usize| [x[k][0] - centre[0], x[k][1] - centre[1]];
+    let polar_moment = rho
+        * pair_sum(&|i, j| {
+            let (a, b) = (r(i), r(j));
+            a[0] * b[0] + a[1] * b[1]
+        });
+    let (mut force, mut torque) = ([0.0, 0.0], 0.0);
+    for (k, f) in loads.chunks_exact(2).enumerate() {
+        force[0] += f[0];
+        force[1] += f[1];
+        let rk = r(k);
+        torque += rk[0] * f[1] - rk[1] * f[0];
+    }
+    let acceleration = [force[0] / mass, force[1] / mass];
+    let angular_acceleration = torque / polar_moment;
+    let a = |k: usize| {
+        let rk = r(k);
+        [
+            acceleration[0] - angular_acceleration * rk[1],
+            acceleration[1] + angular_acceleration * rk[0],
+        ]
+    };
+    let mut nodal_loads = vec![0.0; loads.len()];
+    for (t, nodes) in mesh.triangles().iter().enumerate() {
+        let m = &el.thickness_mass[t];
+        for i in 0..3 {
+            for j in 0..3 {
+                let aj = a(nodes[j]);
+                let w = rho * m[sym3(i, j)];
+                nodal_loads[2 * nodes[i]] -= w * aj[0];
+                nodal_loads[2 * nodes[i] + 1] -= w * aj[1];
+            }
+        }
+    }
+    InertiaRelief {
+        mass,
+        centre,
+        polar_moment,
+        acceleration,
+        angular_acceleration,
+        nodal_loads,
+    }
+}
+
+/// A rigid motion: a translation and a small rotation θ about `centre`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidMotion {
+    /// m.
+    pub centre: [f64; 2],
+    /// m.
+    pub translation: [f64; 2],
+    /// rad.
+    pub rotation: f64,
+}
+
+impl RigidMotion {
+    /// The displacement of the point `x`, m.
+    pub fn at(&self, x: [f64; 2]) -> [f64; 2] {
+        let r = [x[0] - self.centre[0], x[1] - self.centre[1]];
+        [
+            self.translation[0] - self.rotation * r[1],
+            self.translation[1] + self.rotation * r[0],
+        ]
+    }
+}
+
+/// The rigid motion nearest to the state's displacement in the mass-weighted least-squares
+/// sense (lumped nodal masses ρ Σ_j M^h_ij): what a free floe does as a whole.
+pub fn rigid_fit(d: &Discretisation, state: &State) -> RigidMotion {
+    let (mesh, el) = (&d.problem.mesh, &d.elements);
+    let mut m = vec![0.0; mesh.node_count()];
+    for (t, nodes) in mesh.triangles().iter().enumerate() {
+        let mh = &el.thickness_mass[t];
+        for i in 0..3 {
+            m[nodes[i]] += (0..3).map(|j| mh[sym3(i, j)]).sum::<f64>();
+        }
+    }
+    let x = mesh.nodes();
+    let total: f64 = m.iter().sum();
+    let mut centre = [0.0, 0.0];
+    let mut translation = [0.0, 0.0];
+    for k in 0..m.len() {
+        for c in 0..2 {
+            centre[c] += m[k] * x[k][c] / total;
+            translation[c] += m[k] * state.u[2 * k + c] / total;
+        }
+    }
+    let (mut num, mut den) = (0.0, 0.0);
+    for k in 0..m.len() {
+        let r = [x[k][0] - centre[0], x[k][1] - centre[1]];
+        let v = [
+            state.u[2 * k] - translation[0],
+            state.u[2 * k + 1] - translation[1],
+        ];
+        num += m[k] * (r[0] * v[1] - r[1] * v[0]);
+        den += m[k] * (r[0] * r[0] + r[1] * r[1]);
+    }
+    RigidMotion {
+        centre,
+        translation,
+        rotation: if den > 0.0 { num / den } else { 0.0 },
+    }
 }

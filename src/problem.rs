@@ -92,8 +92,9 @@ pub enum Target {
     Nodes(Vec<usize>),
 }
 
-/// A prescribed displacement: `component` of every node of `target` is held at `value`, m.
-/// A dof already held by an earlier condition keeps the earlier value.
+/// A prescribed displacement: `component` of every node of `target` is held at `value`, m
+/// (times the load factor when `scaled`). A dof already held by an earlier condition keeps
+/// the earlier value.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Dirichlet {
     /// Where the condition holds.
@@ -102,6 +103,8 @@ pub struct Dirichlet {
     pub component: Component,
     /// The prescribed displacement, m.
     pub value: f64,
+    /// Whether the value is scaled by the load factor (it stays fixed otherwise).
+    pub scaled: bool,
 }
 
 impl Dirichlet {
@@ -111,6 +114,7 @@ impl Dirichlet {
             target: Target::Patch(name.to_string()),
             component,
             value,
+            scaled: false,
         }
     }
 
@@ -120,7 +124,14 @@ impl Dirichlet {
             target: Target::Nodes(nodes),
             component,
             value,
+            scaled: false,
         }
+    }
+
+    /// The same condition with its value scaled by the load factor.
+    pub fn scaled(mut self) -> Dirichlet {
+        self.scaled = true;
+        self
     }
 }
 
@@ -156,6 +167,26 @@ pub enum Load {
         /// N/m.
         traction: Traction,
     },
+    /// A pressure (N/m, positive pushes into the floe) on the patch called `patch`: the
+    /// traction −p n with n the outward normal of each edge.
+    Pressure {
+        /// The patch's name.
+        patch: String,
+        /// N/m.
+        pressure: f64,
+    },
+    /// A force (N) at a boundary point, spread along the boundary over an arc of length
+    /// `width` (m) centred at the boundary point nearest to `at` by the smooth kernel
+    /// (1 + cos(2πσ/width))/width of the arc length σ, which integrates to 1: the consistent
+    /// nodal loads sum to `force` exactly.
+    Point {
+        /// m.
+        at: [f64; 2],
+        /// N.
+        force: [f64; 2],
+        /// m.
+        width: f64,
+    },
     /// A force (N) at a node.
     Nodal {
         /// The node's index.
@@ -176,13 +207,16 @@ impl Load {
 }
 
 /// How the floe is held.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Support {
     /// By its Dirichlet conditions, which must remove the rigid motions.
     #[default]
     Held,
-    /// By nothing (a floe in the pack). Not solvable yet: inertia relief comes with the
-    /// any-floe work; [`Problem::validate`] refuses it until then.
+    /// By nothing (a floe in the pack): the net force and torque of the loads are balanced by
+    /// the floe's rigid-body acceleration (inertia relief, MODEL.md), and three dofs are
+    /// pinned to remove the rigid motions, whose reactions then vanish. No Dirichlet
+    /// condition is allowed.
     Free,
 }
 
@@ -199,8 +233,21 @@ pub enum ProblemError {
     BadThickness { node: usize, value: f64 },
     #[error("{what} is not finite")]
     NotFinite { what: String },
-    #[error("free-floating floes (Support::Free) are not supported yet")]
-    FreeNotSupported,
+    #[error(
+        "a free floe (support = free) cannot have Dirichlet conditions; condition {0} holds it"
+    )]
+    FreeWithDirichlet(usize),
+    #[error(
+        "load {load}: the point {at:?} is {distance} m from the boundary, farther than the width {width} m"
+    )]
+    PointOffBoundary {
+        load: usize,
+        at: [f64; 2],
+        distance: f64,
+        width: f64,
+    },
+    #[error("load {load}: the width {width} m must be positive and finite")]
+    BadWidth { load: usize, width: f64 },
 }
 
 /// A floe problem: everything the solver needs, as data.
@@ -291,8 +338,8 @@ impl Problem {
 
     /// Checks that every name and index refers to something and every value is finite.
     pub fn validate(&self) -> Result<(), ProblemError> {
-        if self.support == Support::Free {
-            return Err(ProblemError::FreeNotSupported);
+        if self.support == Support::Free && !self.dirichlet.is_empty() {
+            return Err(ProblemError::FreeWithDirichlet(0));
         }
         if let Thickness::Nodal(values) = &self.thickness {
             if values.len() != self.mesh.node_count() {
@@ -325,8 +372,47 @@ impl Problem {
                 });
             }
         }
-        for load in &self.loads {
+        for (k, load) in self.loads.iter().enumerate() {
             match load {
+                Load::Pressure { patch, pressure } => {
+                    if self.mesh.patch(patch).is_none() {
+                        return Err(ProblemError::UnknownPatch(patch.clone()));
+                    }
+                    if !pressure.is_finite() {
+                        return Err(ProblemError::NotFinite {
+                            what: format!("the pressure on `{patch}`"),
+                        });
+                    }
+                }
+                Load::Point { at, force, width } => {
+                    if !(force[0].is_finite()
+                        && force[1].is_finite()
+                        && at[0].is_finite()
+                        && at[1].is_finite())
+                    {
+                        return Err(ProblemError::NotFinite {
+                            what: format!("the point force of load {k}"),
+                        });
+                    }
+                    if !(width.is_finite() && *width > 0.0) {
+                        return Err(ProblemError::BadWidth {
+                            load: k,
+                            width: *width,
+                        });
+                    }
+                    let distance = self
+                        .mesh
+                        .nearest_boundary_point(*at)
+                        .map_or(f64::INFINITY, |b| b.3);
+                    if distance > *width {
+                        return Err(ProblemError::PointOffBoundary {
+                            load: k,
+                            at: *at,
+                            distance,
+                            width: *width,
+                        });
+                    }
+                }
                 Load::Traction { patch, traction } => {
                     if self.mesh.patch(patch).is_none() {
                         return Err(ProblemError::UnknownPatch(patch.clone()));
@@ -352,9 +438,9 @@ impl Problem {
         Ok(())
     }
 
-    /// The fixed displacement dofs (2·node + component) and their values, in the order of the
-    /// conditions; a dof held by an earlier condition is not repeated.
-    pub fn fixed_dofs(&self) -> Result<Vec<(usize, f64)>, ProblemError> {
+    /// The held displacement dofs in the order of the conditions; a dof held by an earlier
+    /// condition is not repeated.
+    pub fn fixed_dofs(&self) -> Result<Vec<HeldDof>, ProblemError> {
         let mut held = vec![false; 2 * self.mesh.node_count()];
         let mut fixed = Vec::new();
         for d in &self.dirichlet {
@@ -363,12 +449,40 @@ impl Problem {
                     let dof = 2 * n + c;
                     if !held[dof] {
                         held[dof] = true;
-                        fixed.push((dof, d.value));
+                        fixed.push(HeldDof {
+                            dof,
+                            value: d.value,
+                            scaled: d.scaled,
+                        });
                     }
                 }
             }
         }
         Ok(fixed)
+    }
+
+    /// For a free floe: the dofs pinned to remove the rigid motions. Both components of the
+    /// node nearest the centroid of the nodes, and the y component of the node farthest
+    /// from it in x (a rotation about the first moves it in y). With self-equilibrated
+    /// loads their reactions vanish (to round-off), so the pins do not load the floe.
+    pub fn rigid_pins(&self) -> Vec<usize> {
+        let nodes = self.mesh.nodes();
+        let n = nodes.len() as f64;
+        let c = nodes
+            .iter()
+            .fold([0.0, 0.0], |a, x| [a[0] + x[0] / n, a[1] + x[1] / n]);
+        let d2 = |x: [f64; 2]| (x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2);
+        let first = (0..nodes.len())
+            .min_by(|&a, &b| d2(nodes[a]).total_cmp(&d2(nodes[b])))
+            .unwrap_or(0);
+        let second = (0..nodes.len())
+            .max_by(|&a, &b| {
+                let da = (nodes[a][0] - nodes[first][0]).abs();
+                let db = (nodes[b][0] - nodes[first][0]).abs();
+                da.total_cmp(&db)
+            })
+            .unwrap_or(0);
+        vec![2 * first, 2 * first + 1, 2 * second + 1]
     }
 
     /// The dofs that condition `index` holds and no earlier condition took.
@@ -448,6 +562,25 @@ impl Problem {
                         }
                     }
                 }
+                Load::Pressure { patch, pressure } => {
+                    let p = mesh
+                        .patch(patch)
+                        .ok_or_else(|| ProblemError::UnknownPatch(patch.clone()))?;
+                    for edge in &p.edges {
+                        let [a, b] = edge.map(|n| mesh.nodes()[n]);
+                        let half = 0.5 * (a[0] - b[0]).hypot(a[1] - b[1]);
+                        let n = mesh
+                            .outward_normal(edge[0], edge[1])
+                            .ok_or_else(|| ProblemError::UnknownPatch(patch.clone()))?;
+                        for node in *edge {
+                            f[2 * node] -= half * pressure * n[0];
+                            f[2 * node + 1] -= half * pressure * n[1];
+                        }
+                    }
+                }
+                Load::Point { at, force, width } => {
+                    spread_point_force(mesh, *at, *force, *width, &mut f);
+                }
                 Load::Nodal { node, force } => {
                     f[2 * node] += force[0];
                     f[2 * node + 1] += force[1];
@@ -455,6 +588,87 @@ impl Problem {
             }
         }
         Ok(f)
+    }
+}
+
+/// A held displacement dof: its index (2·node + component), its value (m, at load factor 1
+/// when `scaled`) and whether the load factor scales it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeldDof {
+    pub dof: usize,
+    pub value: f64,
+    pub scaled: bool,
+}
+
+/// Adds the consistent nodal loads of a point force spread along the boundary (see
+/// [`Load::Point`]) to `f`: the kernel is integrated against each node's hat function with a
+/// 4-point Gauss rule per edge and the result rescaled so that the nodal loads sum to the
+/// force exactly.
+fn spread_point_force(mesh: &Mesh, at: [f64; 2], force: [f64; 2], width: f64, f: &mut [f64]) {
+    let Some((r, k0, t0, _)) = mesh.nearest_boundary_point(at) else {
+        return;
+    };
+    let ring = &mesh.topology().boundary_loops[r];
+    let nodes = mesh.nodes();
+    let len = |k: usize| {
+        let (p, q) = (
+            nodes[ring[k % ring.len()]],
+            nodes[ring[(k + 1) % ring.len()]],
+        );
+        (q[0] - p[0]).hypot(q[1] - p[1])
+    };
+    let perimeter: f64 = (0..ring.len()).map(len).sum();
+    let half = 0.5 * width.min(perimeter);
+    let kernel = |sigma: f64| {
+        if sigma.abs() < half {
+            (1.0 + (std::f64::consts::PI * sigma / half).cos()) / (2.0 * half)
+        } else {
+            0.0
+        }
+    };
+    // Arc length of the start of edge k0 + j (j may be negative) relative to the point.
+    let mut weights: Vec<(usize, f64)> = Vec::new();
+    let gauss = [
+        (0.069_431_844_202_973_7, 0.173_927_422_568_726_9),
+        (0.330_009_478_207_571_9, 0.326_072_577_431_273_1),
+        (0.669_990_521_792_428_1, 0.326_072_577_431_273_1),
+        (0.930_568_155_797_026_3, 0.173_927_422_568_726_9),
+    ];
+    let n = ring.len();
+    let mut visit = |k: usize, start: f64| {
+        let l = len(k);
+        for (xi, w) in gauss {
+            let sigma = start + xi * l;
+            let kv = kernel(sigma) * w * l;
+            if kv != 0.0 {
+                weights.push((ring[k % n], kv * (1.0 - xi)));
+                weights.push((ring[(k + 1) % n], kv * xi));
+            }
+        }
+    };
+    // Forwards from the point's edge, then backwards, until the arc leaves the kernel.
+    let mut start = -t0 * len(k0);
+    let mut k = k0;
+    let mut steps = 0;
+    while start < half && steps < n {
+        visit(k, start);
+        start += len(k);
+        k = (k + 1) % n;
+        steps += 1;
+    }
+    let mut end = -t0 * len(k0);
+    let mut k = (k0 + n - 1) % n;
+    while end > -half && steps < n {
+        let l = len(k);
+        visit(k, end - l);
+        end -= l;
+        k = (k + n - 1) % n;
+        steps += 1;
+    }
+    let total: f64 = weights.iter().map(|w| w.1).sum();
+    for (node, w) in weights {
+        f[2 * node] += force[0] * w / total;
+        f[2 * node + 1] += force[1] * w / total;
     }
 }
 
@@ -533,6 +747,45 @@ mod tests {
     }
 
     #[test]
+    fn pressure_pushes_into_the_floe_along_the_outward_normal() {
+        // p = 2 N/m on the left edge (outward normal −x) pushes in +x: 2 N/m × 2 m.
+        let p = small().load(Load::Pressure {
+            patch: "left".into(),
+            pressure: 2.0,
+        });
+        let f = p.nodal_loads().expect("loads");
+        let fx: f64 = f.iter().step_by(2).sum();
+        let fy: f64 = f.iter().skip(1).step_by(2).sum();
+        assert!((fx - 4.0).abs() < 1e-12 && fy.abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_point_force_is_spread_symmetrically_and_sums_to_the_force() {
+        // The bottom edge's midpoint (2, 0) of the 4 × 2 rectangle, width 2 m: the kernel
+        // covers (1, 0)–(3, 0) and is symmetric about node (2, 0).
+        let p = small().load(Load::Point {
+            at: [2.0, -0.1],
+            force: [0.0, 10.0],
+            width: 2.0,
+        });
+        assert!(p.validate().is_ok());
+        let f = p.nodal_loads().expect("loads");
+        let fy: f64 = f.iter().skip(1).step_by(2).sum();
+        assert!((fy - 10.0).abs() < 1e-12);
+        // Nodes 1, 2, 3 of the bottom row carry it, 1 and 3 equally; node 2 the most.
+        let fy_at = |n: usize| f[2 * n + 1];
+        assert!((fy_at(1) - fy_at(3)).abs() < 1e-12);
+        assert!(fy_at(2) > fy_at(1) && fy_at(1) > 0.0);
+        assert_eq!(fy_at(0), 0.0);
+        assert_eq!(fy_at(4), 0.0);
+        // Its moment about the point vanishes: the load is centred there.
+        let moment: f64 = (0..15)
+            .map(|n| (p.mesh.nodes()[n][0] - 2.0) * f[2 * n + 1])
+            .sum();
+        assert!(moment.abs() < 1e-12);
+    }
+
+    #[test]
     fn earlier_conditions_keep_their_dofs() {
         let p = small()
             .dirichlet(Dirichlet::patch("right", Component::Both, 0.0))
@@ -541,7 +794,7 @@ mod tests {
         // 3 right nodes × 2, then the 4 bottom nodes not on the right edge.
         assert_eq!(fixed.len(), 6 + 4);
         assert_eq!(p.dirichlet_dofs(1).expect("dofs"), vec![0, 2, 4, 6]);
-        assert!(fixed.contains(&(2 * 4, 0.0)));
+        assert!(fixed.iter().any(|h| h.dof == 2 * 4 && h.value == 0.0));
     }
 
     #[test]
@@ -566,8 +819,20 @@ mod tests {
             Err(ProblemError::ThicknessLength { .. })
         ));
         assert_eq!(
-            small().support(Support::Free).validate(),
-            Err(ProblemError::FreeNotSupported)
+            small()
+                .dirichlet(Dirichlet::patch("left", Component::X, 0.0))
+                .support(Support::Free)
+                .validate(),
+            Err(ProblemError::FreeWithDirichlet(0))
         );
+        let far = small().load(Load::Point {
+            at: [2.0, 5.0],
+            force: [1.0, 0.0],
+            width: 1.0,
+        });
+        assert!(matches!(
+            far.validate(),
+            Err(ProblemError::PointOffBoundary { load: 0, .. })
+        ));
     }
 }

@@ -292,6 +292,46 @@ impl Mesh {
         h
     }
 
+    /// The outward unit normal of the boundary edge between nodes `a` and `b` (in either
+    /// order); `None` when they do not form a boundary edge.
+    pub fn outward_normal(&self, a: usize, b: usize) -> Option<[f64; 2]> {
+        let (p, q) = self.topology.boundary_loops.iter().find_map(|ring| {
+            (0..ring.len()).find_map(|k| {
+                let (u, v) = (ring[k], ring[(k + 1) % ring.len()]);
+                if (u, v) == (a, b) || (u, v) == (b, a) {
+                    Some((self.nodes[u], self.nodes[v]))
+                } else {
+                    None
+                }
+            })
+        })?;
+        // The loops run with the floe on their left, so the outside is on the right.
+        let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+        let length = dx.hypot(dy);
+        Some([dy / length, -dx / length])
+    }
+
+    /// The point of the boundary nearest to `x`: (its boundary loop, the index k of the
+    /// loop's edge from node k to node k + 1, the position along that edge in [0, 1], the
+    /// distance in m).
+    pub fn nearest_boundary_point(&self, x: [f64; 2]) -> Option<(usize, usize, f64, f64)> {
+        let mut best: Option<(usize, usize, f64, f64)> = None;
+        for (r, ring) in self.topology.boundary_loops.iter().enumerate() {
+            for k in 0..ring.len() {
+                let p = self.nodes[ring[k]];
+                let q = self.nodes[ring[(k + 1) % ring.len()]];
+                let d = [q[0] - p[0], q[1] - p[1]];
+                let len2 = d[0] * d[0] + d[1] * d[1];
+                let t = (((x[0] - p[0]) * d[0] + (x[1] - p[1]) * d[1]) / len2).clamp(0.0, 1.0);
+                let dist = (x[0] - p[0] - t * d[0]).hypot(x[1] - p[1] - t * d[1]);
+                if best.is_none_or(|b| dist < b.3) {
+                    best = Some((r, k, t, dist));
+                }
+            }
+        }
+        best
+    }
+
     /// Total length of the patch called `name`, m (0 for no such patch).
     pub fn patch_length(&self, name: &str) -> f64 {
         self.patch(name).map_or(0.0, |p| {

@@ -18,7 +18,7 @@ use crate::linalg::LinalgError;
 use crate::material::Material;
 use crate::mesh::Mesh;
 use crate::post;
-use crate::problem::{Problem, ProblemError, State};
+use crate::problem::{HeldDof, Problem, ProblemError, State, Support};
 use anderson::Anderson;
 use elasticity::ElasticityStep;
 use phase::PhaseStep;
@@ -171,6 +171,8 @@ pub struct Staggered {
     reference_loads: Vec<f64>,
     /// Nodal forces now, N per displacement dof.
     loads: Vec<f64>,
+    /// Held dofs whose values (m at factor 1) the load factor scales.
+    scaled_dofs: Vec<(usize, f64)>,
     /// The driving energy density per element, per metre of thickness (J/m³).
     driving: Vec<f64>,
     timings: Timings,
@@ -193,18 +195,33 @@ impl Staggered {
         let problem = &discretisation.problem;
         let mesh = &problem.mesh;
         let nn = mesh.node_count();
-        let fixed_dofs = problem.fixed_dofs()?;
+        let mut fixed_dofs = problem.fixed_dofs()?;
+        if problem.support == Support::Free {
+            fixed_dofs.extend(problem.rigid_pins().into_iter().map(|dof| HeldDof {
+                dof,
+                value: 0.0,
+                scaled: false,
+            }));
+        }
         let fixed_phase = problem.fixed_phase();
         let mut state = State::intact(nn);
-        for &(d, v) in &fixed_dofs {
-            state.u[d] = v;
+        for held in &fixed_dofs {
+            // Scaled values start at load factor 0.
+            if !held.scaled {
+                state.u[held.dof] = held.value;
+            }
         }
+        let scaled_dofs: Vec<(usize, f64)> = fixed_dofs
+            .iter()
+            .filter(|h| h.scaled)
+            .map(|h| (h.dof, h.value))
+            .collect();
         for &(n, v) in &fixed_phase {
             state.s[n] = v;
         }
         let elasticity = ElasticityStep::new(
             mesh,
-            fixed_dofs.iter().map(|f| f.0),
+            fixed_dofs.iter().map(|f| f.dof),
             &state.u,
             options.elasticity,
         )?;
@@ -217,9 +234,16 @@ impl Staggered {
             &state.s,
             options.phase,
         )?;
-        let reference_loads = problem.nodal_loads()?;
+        let mut reference_loads = problem.nodal_loads()?;
+        if problem.support == Support::Free {
+            let relief = post::inertia_relief(&discretisation, &reference_loads);
+            for (f, r) in reference_loads.iter_mut().zip(&relief.nodal_loads) {
+                *f += r;
+            }
+        }
         let ns = phase.dofs().unknowns();
         Ok(Staggered {
+            scaled_dofs,
             loads: vec![0.0; 2 * nn],
             reference_loads,
             driving: vec![0.0; mesh.triangles().len()],
@@ -296,10 +320,14 @@ impl Staggered {
         (self.elasticity.sizes().1, self.phase.sizes().1)
     }
 
-    /// Sets the loads to `factor` times the problem's loads.
+    /// Sets the loads, and the held displacements marked `scaled`, to `factor` times the
+    /// problem's.
     pub fn set_load_factor(&mut self, factor: f64) {
         for (f, r) in self.loads.iter_mut().zip(&self.reference_loads) {
             *f = factor * r;
+        }
+        for &(dof, value) in &self.scaled_dofs {
+            self.state.u[dof] = factor * value;
         }
     }
 
@@ -490,9 +518,26 @@ impl Staggered {
         self.state.phase_range()
     }
 
-    /// max over nodes of the displacement's vector norm, m.
+    /// max over nodes of the displacement's vector norm, m; for a free floe, of the
+    /// displacement less its best-fitting rigid motion ([`post::rigid_fit`]), so that a floe
+    /// that drifts or turns as a whole is not taken for a broken one.
     pub fn max_displacement(&self) -> f64 {
-        self.state.max_displacement()
+        match self.problem().support {
+            Support::Held => self.state.max_displacement(),
+            Support::Free => {
+                let rigid = post::rigid_fit(&self.discretisation, &self.state);
+                let nodes = self.mesh().nodes();
+                self.state
+                    .u
+                    .chunks_exact(2)
+                    .zip(nodes)
+                    .map(|(u, x)| {
+                        let r = rigid.at(*x);
+                        (u[0] - r[0]).hypot(u[1] - r[1])
+                    })
+                    .fold(0.0, f64::max)
+            }
+        }
     }
 
     /// The driving density of the last phase-field solve, per element, per metre of thickness.
