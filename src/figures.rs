@@ -11,8 +11,8 @@ use crate::config::{Config, LoadingKind, ThicknessKind};
 use crate::experiment::{Floe, RunReport};
 use crate::mesh::Mesh;
 use crate::output::{OutputError, write_atomic};
-use crate::plot::{FONT_FAMILY, diverging, ensure_font, sequential};
-use plotters::coord::Shift;
+use crate::plot::{self, Area, FONT_FAMILY, Padding, diverging, padded_range, sequential};
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::ops::Range;
@@ -281,8 +281,18 @@ pub fn outcome_label(report: &RunReport) -> String {
 
 /// "critical load 60 kN/m" (`critical_load` in N/m), "fractured" or "not fractured".
 pub fn outcome_words(critical_load: Option<f64>, fractured: bool) -> String {
+    outcome_words_with(critical_load, fractured, significant)
+}
+
+/// [`outcome_words`] with the critical load in kN/m written by `kn_per_m`, e.g. to one
+/// decimal ("critical load 60.0 kN/m", as `floecrack run` prints it).
+pub fn outcome_words_with(
+    critical_load: Option<f64>,
+    fractured: bool,
+    kn_per_m: impl Fn(f64) -> String,
+) -> String {
     match (critical_load, fractured) {
-        (Some(l), _) => format!("critical load {} kN/m", significant(l / 1e3)),
+        (Some(l), _) => format!("critical load {} kN/m", kn_per_m(l / 1e3)),
         (None, true) => "fractured".to_string(),
         (None, false) => "not fractured".to_string(),
     }
@@ -318,8 +328,6 @@ fn significant(x: f64) -> String {
     if text == "-0" { "0".to_string() } else { text }
 }
 
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
-
 fn draw_failure(e: impl std::fmt::Display) -> String {
     e.to_string()
 }
@@ -330,33 +338,12 @@ fn render_png(
     size: (u32, u32),
     draw: impl FnOnce(&Area) -> Result<(), String>,
 ) -> Result<(), FigureError> {
-    ensure_font();
-    let fail = |message: String| FigureError::Draw {
+    let png = plot::render_png(size, draw).map_err(|message| FigureError::Draw {
         path: path.to_path_buf(),
         message,
-    };
-    let mut rgb = vec![255u8; 3 * size.0 as usize * size.1 as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_failure).map_err(fail)?;
-        draw(&root).map_err(fail)?;
-        root.present().map_err(draw_failure).map_err(fail)?;
-    }
-    let png = encode_png(&rgb, size).map_err(fail)?;
+    })?;
     write_atomic(path, &png)?;
     Ok(())
-}
-
-fn encode_png(rgb: &[u8], (width, height): (u32, u32)) -> Result<Vec<u8>, String> {
-    let mut bytes = Vec::new();
-    let mut encoder = png::Encoder::new(&mut bytes, width, height);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    encoder.set_compression(png::Compression::Best);
-    let mut writer = encoder.write_header().map_err(draw_failure)?;
-    writer.write_image_data(rgb).map_err(draw_failure)?;
-    writer.finish().map_err(draw_failure)?;
-    Ok(bytes)
 }
 
 /// Which field a floe panel shows.
@@ -718,110 +705,127 @@ pub fn write_ramp_png(path: &Path, report: &RunReport, floe: &str) -> Result<(),
             return Ok(());
         }
         let (top, bottom) = body.split_vertically(body.dim_in_pixel().1 / 2);
-        let (l_lo, l_hi) = padded_range(points.iter().map(|p| p.0), 0.05);
+        let loads = padded_range(points.iter().map(|p| p.0), RAMP_PADDING);
         let critical = report.critical_load.map(|l| l / 1e3);
-
-        let (s_lo, s_hi) = padded_range(points.iter().map(|p| p.1).chain([0.0, 1.0]), 0.05);
-        let mut chart = ChartBuilder::on(&top)
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(l_lo..l_hi, s_lo..s_hi)
-            .map_err(draw_failure)?;
-        chart
-            .configure_mesh()
-            .x_desc("load L (kN/m)")
-            .y_desc("min s")
-            .x_label_formatter(&|v| significant(*v))
-            .y_label_formatter(&|v| significant(*v))
-            .label_style((FONT_FAMILY, fonts.label))
-            .axis_desc_style((FONT_FAMILY, fonts.label))
-            .draw()
-            .map_err(draw_failure)?;
-        chart
-            .draw_series(LineSeries::new(
-                points.iter().map(|p| (p.0, p.1)),
-                BLUE.stroke_width(2),
-            ))
-            .map_err(draw_failure)?;
-        chart
-            .draw_series(
-                points
-                    .iter()
-                    .map(|p| Circle::new((p.0, p.1), 3, BLUE.filled())),
-            )
-            .map_err(draw_failure)?;
-        if let Some(l) = critical {
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(l, s_lo), (l, s_hi)],
-                    RED.stroke_width(2),
-                )))
-                .map_err(draw_failure)?;
-        }
-
+        let phase = padded_range(points.iter().map(|p| p.1).chain([0.0, 1.0]), RAMP_PADDING);
+        draw_ramp_panel(
+            &top,
+            &loads,
+            critical,
+            RampPanel {
+                y: phase.clone(),
+                y_ends: (phase.start, phase.end),
+                y_desc: "min s",
+                y_ticks: significant,
+                points: points.iter().map(|p| (p.0, p.1)).collect(),
+                legend: false,
+            },
+        )?;
         let (u_lo, u_hi) = positive_range(points.iter().map(|p| p.2));
-        let mut chart = ChartBuilder::on(&bottom)
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(l_lo..l_hi, (u_lo..u_hi).log_scale())
-            .map_err(draw_failure)?;
-        chart
-            .configure_mesh()
-            .x_desc("load L (kN/m)")
-            .y_desc("max |u| (m)")
-            .x_label_formatter(&|v| significant(*v))
-            .y_label_formatter(&|v| scientific(*v))
-            .label_style((FONT_FAMILY, fonts.label))
-            .axis_desc_style((FONT_FAMILY, fonts.label))
-            .draw()
-            .map_err(draw_failure)?;
-        chart
-            .draw_series(LineSeries::new(
-                points.iter().map(|p| (p.0, p.2)),
-                BLUE.stroke_width(2),
-            ))
-            .map_err(draw_failure)?;
-        chart
-            .draw_series(
-                points
-                    .iter()
-                    .map(|p| Circle::new((p.0, p.2), 3, BLUE.filled())),
-            )
-            .map_err(draw_failure)?;
-        if let Some(l) = critical {
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(l, u_lo), (l, u_hi)],
-                    RED.stroke_width(2),
-                )))
-                .map_err(draw_failure)?
-                .label(format!("critical load {} kN/m", significant(l)))
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .label_font((FONT_FAMILY, fonts.label))
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()
-                .map_err(draw_failure)?;
-        }
-        Ok(())
+        draw_ramp_panel(
+            &bottom,
+            &loads,
+            critical,
+            RampPanel {
+                y: (u_lo..u_hi).log_scale(),
+                y_ends: (u_lo, u_hi),
+                y_desc: "max |u| (m)",
+                y_ticks: scientific,
+                points: points.iter().map(|p| (p.0, p.2)).collect(),
+                legend: true,
+            },
+        )
     })
 }
 
-/// The range of `values` widened by `pad` of its length on each side (never empty).
-fn padded_range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-        (lo.min(v), hi.max(v))
-    });
-    if !lo.is_finite() || !hi.is_finite() {
-        return (0.0, 1.0);
+/// The load axis of `ramp.png`: 5 % beyond the loads, or of max(|L|, 1 kN/m) around a
+/// single one.
+const RAMP_PADDING: Padding = Padding {
+    fraction: 0.05,
+    lone: 0.05,
+    floor: 1.0,
+};
+
+/// One panel of `ramp.png`: a quantity of each load step against the load L.
+struct RampPanel<'a, Y> {
+    /// The y axis (a range, or a logarithmic one).
+    y: Y,
+    /// The ends of the y axis, between which the critical load's line runs.
+    y_ends: (f64, f64),
+    y_desc: &'a str,
+    y_ticks: fn(f64) -> String,
+    /// (L in kN/m, the quantity), one per load step.
+    points: Vec<(f64, f64)>,
+    /// Whether the critical load's line is named in a legend.
+    legend: bool,
+}
+
+/// Draws `panel` into `area` over the load axis `loads` (kN/m), with the critical load
+/// (kN/m) as a red vertical line.
+fn draw_ramp_panel<Y>(
+    area: &Area,
+    loads: &Range<f64>,
+    critical: Option<f64>,
+    panel: RampPanel<Y>,
+) -> Result<(), String>
+where
+    Y: AsRangedCoord<Value = f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
+    let fonts = single_fonts();
+    let (y_lo, y_hi) = panel.y_ends;
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(loads.clone(), panel.y)
+        .map_err(draw_failure)?;
+    chart
+        .configure_mesh()
+        .x_desc("load L (kN/m)")
+        .y_desc(panel.y_desc)
+        .x_label_formatter(&|v| significant(*v))
+        .y_label_formatter(&|v| (panel.y_ticks)(*v))
+        .label_style((FONT_FAMILY, fonts.label))
+        .axis_desc_style((FONT_FAMILY, fonts.label))
+        .draw()
+        .map_err(draw_failure)?;
+    chart
+        .draw_series(LineSeries::new(
+            panel.points.iter().copied(),
+            BLUE.stroke_width(2),
+        ))
+        .map_err(draw_failure)?;
+    chart
+        .draw_series(
+            panel
+                .points
+                .iter()
+                .map(|&p| Circle::new(p, 3, BLUE.filled())),
+        )
+        .map_err(draw_failure)?;
+    let Some(l) = critical else {
+        return Ok(());
+    };
+    let line = chart
+        .draw_series(std::iter::once(PathElement::new(
+            vec![(l, y_lo), (l, y_hi)],
+            RED.stroke_width(2),
+        )))
+        .map_err(draw_failure)?;
+    if panel.legend {
+        line.label(format!("critical load {} kN/m", significant(l)))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .label_font((FONT_FAMILY, fonts.label))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(draw_failure)?;
     }
-    let span = if hi > lo { hi - lo } else { lo.abs().max(1.0) };
-    (lo - pad * span, hi + pad * span)
+    Ok(())
 }
 
 /// A range for a logarithmic axis over the positive `values`: a factor 2 beyond each end.
@@ -1018,6 +1022,10 @@ mod tests {
         assert_eq!(loading_label(&config, None), "shear, u2 = 50 mm");
         assert_eq!(outcome_words(Some(55000.0), true), "critical load 55 kN/m");
         assert_eq!(outcome_words(None, false), "not fractured");
+        assert_eq!(
+            outcome_words_with(Some(60000.0), true, |kn| format!("{kn:.1}")),
+            "critical load 60.0 kN/m"
+        );
     }
 
     #[test]

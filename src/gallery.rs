@@ -215,15 +215,7 @@ pub fn run_gallery(
     }
     check_config(base)?;
     let started = std::time::Instant::now();
-    for name in ["gallery.json", "gallery.png"] {
-        let path = out.join(name);
-        if path.exists() {
-            std::fs::remove_file(&path).map_err(|e| OutputError::Write {
-                path: path.clone(),
-                message: format!("cannot remove the earlier gallery's file: {e}"),
-            })?;
-        }
-    }
+    output::remove_earlier(out, &["gallery.json", "gallery.png"], "gallery")?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs.max(1))
         .build()

@@ -35,6 +35,21 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     std::fs::rename(&tmp, path).map_err(fail)
 }
 
+/// Removes the files `names` of `dir` that an earlier run of the same kind (`what`, e.g.
+/// "run" or "gallery") left, so that a folder never mixes two runs.
+pub fn remove_earlier(dir: &Path, names: &[&str], what: &str) -> Result<(), OutputError> {
+    for name in names {
+        let path = dir.join(name);
+        if path.exists() {
+            std::fs::remove_file(&path).map_err(|e| OutputError::Write {
+                path: path.clone(),
+                message: format!("cannot remove the earlier {what}'s file: {e}"),
+            })?;
+        }
+    }
+    Ok(())
+}
+
 /// Creates the output folder (and its parents) and checks that it can be written.
 pub fn prepare_dir(dir: &Path) -> Result<(), OutputError> {
     let fail = |e: std::io::Error| OutputError::Write {

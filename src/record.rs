@@ -67,15 +67,7 @@ pub fn run_recorded(
     options: RecordOptions,
     mut on_step: impl FnMut(usize, &StepRecord),
 ) -> Result<RecordedRun, RecordError> {
-    for name in RUN_FILES {
-        let path = dir.join(name);
-        if path.exists() {
-            std::fs::remove_file(&path).map_err(|e| OutputError::Write {
-                path: path.clone(),
-                message: format!("cannot remove the earlier run's file: {e}"),
-            })?;
-        }
-    }
+    output::remove_earlier(dir, &RUN_FILES, "run")?;
     if !options.fields.writes_steps() {
         // Stale step files would not be listed anywhere; an earlier series goes with its
         // collection.

@@ -8,7 +8,8 @@
 use crate::ensemble::results::{ResultRow, ResultsTable, TableError};
 use crate::ensemble::store::Manifest;
 use crate::ensemble::sweep::read_sweep;
-use crate::plot::{FONT_FAMILY, ensure_font, sequential};
+use crate::output::{OutputError, write_atomic};
+use crate::plot::{self, Area, FONT_FAMILY, Padding, padded_range, sequential};
 use crate::stats::{self, Correlation};
 use plotters::prelude::*;
 use serde::Serialize;
@@ -21,9 +22,12 @@ pub enum ReportError {
     /// A table is missing or malformed (bad input, exit status 2).
     #[error(transparent)]
     Table(#[from] TableError),
-    /// Drawing or writing a file failed.
+    /// A figure could not be drawn, or `stats.json` not serialised.
     #[error("{path}: {message}")]
     Write { path: PathBuf, message: String },
+    /// A finished file could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
 }
 
 impl ReportError {
@@ -281,7 +285,7 @@ pub fn write_report(
     let mut files = Vec::new();
     let mut draw = |name: &str, f: Painter| {
         let path = out.join(name);
-        draw_atomic(&path, f)?;
+        write_png(&path, f)?;
         files.push(path);
         Ok::<(), ReportError>(())
     };
@@ -323,24 +327,22 @@ pub fn write_report(
     };
     let mut text = serde_json::to_string_pretty(&stats).map_err(|e| write_error(&e))?;
     text.push('\n');
-    crate::output::write_atomic(&path, text.as_bytes()).map_err(|e| write_error(&e))?;
+    write_atomic(&path, text.as_bytes())?;
     files.push(path);
     Ok(ReportOutcome { stats, files })
 }
 
-/// Draws one figure into the PNG file it is given.
-type Painter<'a> = &'a dyn Fn(&Path) -> Result<(), Box<dyn Error>>;
+/// Draws one figure on the white image it is given.
+type Painter<'a> = &'a dyn Fn(&Area) -> Result<(), Box<dyn Error>>;
 
-/// Draws into `<stem>.tmp.png` (plotters picks the encoder by extension) and renames it.
-fn draw_atomic(path: &Path, f: Painter) -> Result<(), ReportError> {
-    ensure_font();
-    let tmp = path.with_extension("tmp.png");
-    let fail = |message: String| ReportError::Write {
+/// Draws a `SIZE` figure with `f` and writes it as PNG to `path` (atomically).
+fn write_png(path: &Path, f: Painter) -> Result<(), ReportError> {
+    let png = plot::render_png(SIZE, f).map_err(|e| ReportError::Write {
         path: path.to_path_buf(),
-        message,
-    };
-    f(&tmp).map_err(|e| fail(format!("cannot draw: {e}")))?;
-    std::fs::rename(&tmp, path).map_err(|e| fail(e.to_string()))
+        message: format!("cannot draw: {e}"),
+    })?;
+    write_atomic(path, &png)?;
+    Ok(())
 }
 
 const SIZE: (u32, u32) = (900, 640);
@@ -349,21 +351,12 @@ const GREY: RGBColor = RGBColor(150, 150, 150);
 /// The grid lines: light, so that the points stand out.
 const MESH: RGBColor = RGBColor(225, 225, 225);
 
-/// A range around `values` with 5 % padding (a unit-wide one around a single value).
-fn padded(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-        (a.min(v), b.max(v))
-    });
-    if !lo.is_finite() {
-        return 0.0..1.0;
-    }
-    let pad = if hi > lo {
-        0.05 * (hi - lo)
-    } else {
-        0.5 * lo.abs().max(1e-3)
-    };
-    (lo - pad)..(hi + pad)
-}
+/// The axes' ranges: 5 % beyond the data, or half of max(|v|, 0.001) around a single value.
+const PADDING: Padding = Padding {
+    fraction: 0.05,
+    lone: 0.5,
+    floor: 1e-3,
+};
 
 fn title_style(size: u32) -> TextStyle<'static> {
     (FONT_FAMILY, size).into_font().into()
@@ -371,7 +364,7 @@ fn title_style(size: u32) -> TextStyle<'static> {
 
 /// Figure 5: the histogram of the critical loads, one bin per load step of the ramp.
 fn histogram(
-    path: &Path,
+    root: &Area,
     table: &ResultsTable,
     load_step: Option<f64>,
 ) -> Result<(), Box<dyn Error>> {
@@ -399,11 +392,9 @@ fn histogram(
             None => bins.push((centre, 1)),
         }
     }
-    let x = padded(bins.iter().flat_map(|b| [b.0 - step, b.0 + step]));
+    let x = padded_range(bins.iter().flat_map(|b| [b.0 - step, b.0 + step]), PADDING);
     let top = bins.iter().map(|b| b.1).max().unwrap_or(1) as u32;
-    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE)?;
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(root)
         .caption(
             format!(
                 "Critical load of {} floes{}",
@@ -435,7 +426,6 @@ fn histogram(
             RGBColor(59, 82, 139).filled(),
         )
     }))?;
-    root.present()?;
     Ok(())
 }
 
@@ -466,23 +456,23 @@ struct Scatter<'a> {
     ring_label: &'a str,
 }
 
-fn draw_scatter(path: &Path, s: &Scatter) -> Result<(), Box<dyn Error>> {
-    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE)?;
+fn draw_scatter(root: &Area, s: &Scatter) -> Result<(), Box<dyn Error>> {
     let (main, bar_area) =
         root.split_horizontally(SIZE.0 - if s.colour_bar.is_some() { 130 } else { 0 });
     let curve_points = s.curve.iter().flat_map(|c| c.1.iter().copied());
-    let x = padded(
+    let x = padded_range(
         s.points
             .iter()
             .map(|p| p.0)
             .chain(curve_points.clone().map(|p| p.0)),
+        PADDING,
     );
-    let y = padded(
+    let y = padded_range(
         s.points
             .iter()
             .map(|p| p.1)
             .chain(curve_points.map(|p| p.1)),
+        PADDING,
     );
     let mut chart = ChartBuilder::on(&main)
         .caption(&s.title, title_style(17))
@@ -563,7 +553,6 @@ fn draw_scatter(path: &Path, s: &Scatter) -> Result<(), Box<dyn Error>> {
             Rectangle::new([(0.0, a), (1.0, b)], (bar.map)(t).filled())
         }))?;
     }
-    root.present()?;
     Ok(())
 }
 
@@ -586,7 +575,7 @@ fn scale(range: &std::ops::Range<f64>, v: f64) -> f64 {
 }
 
 /// Figure 6a: mean thickness against α, coloured by the critical load.
-fn thickness_alpha(path: &Path, table: &ResultsTable) -> Result<(), Box<dyn Error>> {
+fn thickness_alpha(root: &Area, table: &ResultsTable) -> Result<(), Box<dyn Error>> {
     let range = colour_range(
         table
             .rows
@@ -606,7 +595,7 @@ fn thickness_alpha(path: &Path, table: &ResultsTable) -> Result<(), Box<dyn Erro
         })
         .collect();
     draw_scatter(
-        path,
+        root,
         &Scatter {
             title: format!(
                 "Mean thickness and α of {} floes, coloured by critical load",
@@ -628,7 +617,7 @@ fn thickness_alpha(path: &Path, table: &ResultsTable) -> Result<(), Box<dyn Erro
 
 /// Figures 6b and 6c: the critical load against one property of the floes.
 fn critical_vs(
-    path: &Path,
+    root: &Area,
     table: &ResultsTable,
     property: fn(&ResultRow) -> Option<f64>,
     x_label: &str,
@@ -646,7 +635,7 @@ fn critical_vs(
         })
         .collect();
     draw_scatter(
-        path,
+        root,
         &Scatter {
             title: title.to_string(),
             x_label,
@@ -667,7 +656,7 @@ fn reversed_sequential(t: f64) -> RGBColor {
 /// Figure 7: the critical load against the height of the most vertical segment, coloured by
 /// the change with only that segment, with the single-line sweep in red.
 fn most_vertical(
-    path: &Path,
+    root: &Area,
     table: &ResultsTable,
     sweep: Option<&[(f64, Option<f64>)]>,
 ) -> Result<(), Box<dyn Error>> {
@@ -697,7 +686,7 @@ fn most_vertical(
         )
     });
     draw_scatter(
-        path,
+        root,
         &Scatter {
             title: "Critical load vs height of the most vertical segment".to_string(),
             x_label: "height H of the most vertical segment (m)",

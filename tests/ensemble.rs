@@ -4,16 +4,12 @@
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-fn floecrack(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_floecrack"))
-        .args(args)
-        .output()
-        .expect("the floecrack binary runs")
-}
+mod common;
+use common::{command, floecrack};
 
 fn text(output: &Output) -> String {
     format!(
@@ -253,8 +249,7 @@ fn a_killed_run_resumes_without_losing_or_doubling_a_floe() {
     .collect();
     args.push(out.to_str().unwrap().to_string());
     args.extend(COARSE.iter().map(|s| s.to_string()));
-    let mut child = Command::new(env!("CARGO_BIN_EXE_floecrack"))
-        .args(&args)
+    let mut child = command(&args)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
@@ -500,7 +495,11 @@ sample,critical_load,fractured,mean_thickness,min_thickness,alpha,most_vertical_
             "{name} is not a PNG"
         );
     }
-    assert!(!dir.path().join("histogram.tmp.png").exists());
+    // Each file is written to `<name>.tmp` and renamed; none is left behind.
+    for entry in std::fs::read_dir(dir.path()).unwrap() {
+        let name = entry.unwrap().file_name();
+        assert!(!name.to_string_lossy().ends_with(".tmp"), "{name:?} left");
+    }
 
     // A malformed table is bad input, named by file, line and column.
     std::fs::write(

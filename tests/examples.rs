@@ -4,7 +4,12 @@
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::Command;
+
+mod common;
+use common::floecrack_in;
+
+// Every command runs in the crate's folder, where the examples' comments mean it to be typed
+// (their paths are relative to it).
 
 /// The coarse mesh the examples run on here (50 m cells on the paper's 1 km floe).
 const COARSE: [&str; 4] = ["--set", "mesh.nx=20", "--set", "mesh.ny=20"];
@@ -18,14 +23,6 @@ fn examples() -> Vec<PathBuf> {
         .collect();
     files.sort();
     files
-}
-
-fn floecrack(args: &[String]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_floecrack"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the floecrack binary runs")
 }
 
 /// The commands shown in an example's comments (`#   floecrack ...`), as argument lists.
@@ -78,7 +75,7 @@ fn every_example_runs_on_a_coarse_mesh() {
         args.push(path.to_string_lossy().into_owned());
         args.extend(["--out".to_string(), out.to_string_lossy().into_owned()]);
         args.extend(COARSE.iter().map(|s| s.to_string()));
-        let result = floecrack(&args);
+        let result = floecrack_in(env!("CARGO_MANIFEST_DIR"), &args);
         assert!(
             result.status.success(),
             "{}: {}",
@@ -108,7 +105,7 @@ fn every_documented_command_runs_on_a_coarse_mesh() {
             }
             args.extend(COARSE.iter().map(|s| s.to_string()));
             args.push("--quiet".to_string());
-            let result = floecrack(&args);
+            let result = floecrack_in(env!("CARGO_MANIFEST_DIR"), &args);
             assert!(
                 result.status.success(),
                 "{}: floecrack {}: {}",
@@ -146,7 +143,7 @@ fn the_homogeneous_example_breaks_at_the_exact_peak_stress() {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    let result = floecrack(&args);
+    let result = floecrack_in(env!("CARGO_MANIFEST_DIR"), &args);
     assert!(result.status.success());
     let summary: Value = serde_json::from_str(
         &std::fs::read_to_string(out.join("summary.json")).expect("summary.json"),

@@ -1,7 +1,7 @@
 //! `floecrack ensemble`: many random floes in parallel into a resumable results folder.
 
-use super::Failure;
-use floecrack::ensemble::{self, Ensemble, EnsembleError, Progress, Shard, Variant};
+use super::{Failure, jobs_or_cores};
+use floecrack::ensemble::{self, Ensemble, Progress, Shard, Variant};
 use floecrack::stats;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::collections::BTreeMap;
@@ -63,29 +63,14 @@ fn kn(load: Option<f64>) -> String {
 
 /// Runs (or continues) an ensemble.
 pub fn run(args: EnsembleArgs) -> Result<(), Failure> {
-    let input = |e: EnsembleError| {
-        if e.is_input() {
-            Failure::Input(e.to_string())
-        } else {
-            Failure::Run(e.to_string())
-        }
-    };
     let config = ensemble::ensemble_config(args.config.as_deref(), &args.overrides)
         .map_err(|e| Failure::Input(e.to_string()))?;
-    let shard = args
-        .shard
-        .as_deref()
-        .map(Shard::parse)
-        .transpose()
-        .map_err(input)?;
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     let variant = args
         .variant
         .map(|VariantArg::MostVertical| Variant::MostVertical);
-    let ensemble = Ensemble::new(config, args.seed, args.samples, variant, shard).map_err(input)?;
-    let jobs = match args.jobs {
-        Some(j) => j,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    let ensemble = Ensemble::new(config, args.seed, args.samples, variant, shard)?;
+    let jobs = jobs_or_cores(args.jobs);
     let display = if args.quiet {
         Display::Quiet
     } else if std::io::stderr().is_terminal() {
@@ -164,7 +149,7 @@ pub fn run(args: EnsembleArgs) -> Result<(), Failure> {
             }
         }
     };
-    let outcome = ensemble::run(&ensemble, &args.out, jobs, &on_progress).map_err(input)?;
+    let outcome = ensemble::run(&ensemble, &args.out, jobs, &on_progress)?;
     if let Display::Bar(bar) = &display {
         bar.finish_and_clear();
     }

@@ -1,8 +1,8 @@
 //! `floecrack gallery`: the paper's figures 3 and 4, one random floe per seed, in parallel,
 //! with a progress bar on stderr.
 
-use super::Failure;
 use super::run::FieldsArg;
+use super::{Failure, jobs_or_cores};
 use floecrack::config::Config;
 use floecrack::figures::outcome_words;
 use floecrack::gallery::{GalleryOptions, check_config, parse_seeds, run_gallery};
@@ -57,9 +57,7 @@ pub fn run(args: GalleryArgs) -> Result<(), Failure> {
         .map_err(|e| Failure::Input(e.to_string()))?;
     check_config(&config).map_err(|e| Failure::Input(e.to_string()))?;
     output::prepare_dir(&args.out).map_err(|e| Failure::Input(e.to_string()))?;
-    let jobs = args
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let jobs = jobs_or_cores(args.jobs);
     if jobs == 0 {
         return Err(Failure::Input("--jobs must be at least 1".to_string()));
     }
@@ -90,14 +88,7 @@ pub fn run(args: GalleryArgs) -> Result<(), Failure> {
         bar.set_message(format!("(seed {seed}: {what})"));
         bar.inc(1);
     })
-    .map_err(|e| {
-        bar.abandon();
-        if e.is_input() {
-            Failure::Input(e.to_string())
-        } else {
-            Failure::Run(e.to_string())
-        }
-    })?;
+    .inspect_err(|_| bar.abandon())?;
     bar.finish_and_clear();
     for floe in &summary.floes {
         println!(

@@ -17,13 +17,7 @@ pub struct MergeArgs {
 
 /// Merges shard folders.
 pub fn run(args: MergeArgs) -> Result<(), Failure> {
-    let outcome = store::merge(&args.dirs, &args.out).map_err(|e| {
-        if e.is_input() {
-            Failure::Input(e.to_string())
-        } else {
-            Failure::Run(e.to_string())
-        }
-    })?;
+    let outcome = store::merge(&args.dirs, &args.out)?;
     println!(
         "merged {} folders: {} floes (seed {}), {} broken; results in {}",
         args.dirs.len(),

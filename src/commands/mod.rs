@@ -8,6 +8,10 @@ pub mod report;
 pub mod run;
 pub mod sweep;
 
+use floecrack::ensemble::EnsembleError;
+use floecrack::gallery::GalleryError;
+use floecrack::report::ReportError;
+
 /// Why a command failed; each class has its exit status.
 #[derive(Debug)]
 pub enum Failure {
@@ -16,4 +20,45 @@ pub enum Failure {
     Input(String),
     /// A numerical or I/O failure during the work: exit status 1.
     Run(String),
+}
+
+/// `--jobs`, or by default one per core.
+fn jobs_or_cores(jobs: Option<usize>) -> usize {
+    jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+/// A library error that tells whether the user's input is at fault.
+pub trait Classify: std::fmt::Display {
+    /// Whether the error is the user's input (exit status 2) rather than a failure of the
+    /// work (exit status 1).
+    fn is_input(&self) -> bool;
+}
+
+impl Classify for EnsembleError {
+    fn is_input(&self) -> bool {
+        EnsembleError::is_input(self)
+    }
+}
+
+impl Classify for GalleryError {
+    fn is_input(&self) -> bool {
+        GalleryError::is_input(self)
+    }
+}
+
+impl Classify for ReportError {
+    fn is_input(&self) -> bool {
+        ReportError::is_input(self)
+    }
+}
+
+/// `?` on a library error gives [`Failure::Input`] or [`Failure::Run`] as the error says.
+impl<E: Classify> From<E> for Failure {
+    fn from(error: E) -> Failure {
+        if error.is_input() {
+            Failure::Input(error.to_string())
+        } else {
+            Failure::Run(error.to_string())
+        }
+    }
 }

@@ -20,13 +20,7 @@ pub struct ReportArgs {
 /// Writes the report.
 pub fn run(args: ReportArgs) -> Result<(), Failure> {
     let out = args.out.clone().unwrap_or_else(|| args.dir.clone());
-    let outcome = report::write_report(&args.dir, &out, args.sweep.as_deref()).map_err(|e| {
-        if e.is_input() {
-            Failure::Input(e.to_string())
-        } else {
-            Failure::Run(e.to_string())
-        }
-    })?;
+    let outcome = report::write_report(&args.dir, &out, args.sweep.as_deref())?;
     let s = &outcome.stats;
     let mut line = format!("{} floes, {} broken", s.n, s.n_fractured);
     if let Some(l) = &s.critical_load {

@@ -4,6 +4,7 @@ use super::Failure;
 use floecrack::config::Config;
 use floecrack::experiment::{Floe, describe_step};
 use floecrack::fields::FieldOutput;
+use floecrack::figures::outcome_words_with;
 use floecrack::output;
 use floecrack::record::{RecordOptions, run_recorded};
 use std::path::PathBuf;
@@ -79,11 +80,9 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
-    let verdict = match (report.critical_load, report.fractured) {
-        (Some(l), _) => format!("critical load {:.1} kN/m", l / 1e3),
-        (None, true) => "fractured".to_string(),
-        (None, false) => "not fractured".to_string(),
-    };
+    let verdict = outcome_words_with(report.critical_load, report.fractured, |kn| {
+        format!("{kn:.1}")
+    });
     println!(
         "{verdict} ({} load steps, {} iterations, {:.1} s); results in {}",
         report.steps.len(),

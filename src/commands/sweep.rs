@@ -1,8 +1,7 @@
 //! `floecrack sweep`: one-parameter studies of single floes.
 
-use super::Failure;
+use super::{Failure, jobs_or_cores};
 use floecrack::config::Config;
-use floecrack::ensemble::EnsembleError;
 use floecrack::ensemble::sweep::{self, SweepPoint};
 use floecrack::output;
 use std::io::Write;
@@ -61,21 +60,12 @@ struct SweepSummary<'a> {
 /// Runs a sweep.
 pub fn run(args: SweepArgs) -> Result<(), Failure> {
     let SweepKind::LineHeight(args) = args.kind;
-    let classify = |e: EnsembleError| {
-        if e.is_input() {
-            Failure::Input(e.to_string())
-        } else {
-            Failure::Run(e.to_string())
-        }
-    };
-    let heights = sweep::parse_range(&args.heights).map_err(classify)?;
+    let heights = sweep::parse_range(&args.heights)?;
     let base = Config::load(args.config.as_deref(), &args.overrides)
         .map_err(|e| Failure::Input(e.to_string()))?;
-    let base = sweep::line_config(&base, heights[0]).map_err(classify)?;
+    let base = sweep::line_config(&base, heights[0])?;
     output::prepare_dir(&args.out).map_err(|e| Failure::Input(e.to_string()))?;
-    let jobs = args
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let jobs = jobs_or_cores(args.jobs);
     if !args.quiet {
         eprintln!(
             "floecrack {}: line-height sweep, {} heights from {} to {} m, {} threads",
@@ -101,7 +91,7 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
             );
         }
     };
-    let points = sweep::line_height(&base, &heights, jobs, &on_point).map_err(classify)?;
+    let points = sweep::line_height(&base, &heights, jobs, &on_point)?;
     let csv = args.out.join("sweep.csv");
     output::write_atomic(&csv, sweep::sweep_csv(&points).as_bytes())
         .map_err(|e| Failure::Run(e.to_string()))?;
