@@ -2,12 +2,14 @@
 //! patches and the topology that fragments and boundary conditions need.
 //!
 //! [`Mesh::new`] is the one door: every mesh, built here ([`Mesh::rectangle`], the paper's
-//! structured mesh) or brought by a caller, is validated there. It refuses indices out of
-//! range, repeated nodes in a triangle, zero-area and duplicate triangles, edges shared by more
-//! than two triangles and patches that name interior edges; it **fixes** clockwise triangles
-//! (swapping their last two nodes) and reports how many it fixed ([`Mesh::reoriented`]), since
-//! an imported mesh's orientation is a convention, not an error.
+//! structured mesh), read from a Gmsh file ([`gmsh::read_msh`]) or brought by a caller, is
+//! validated there. It refuses indices out of range, repeated nodes in a triangle, zero-area
+//! and duplicate triangles, edges shared by more than two triangles and patches that name
+//! interior edges; it **fixes** clockwise triangles (swapping their last two nodes) and reports
+//! how many it fixed ([`Mesh::reoriented`]), since an imported mesh's orientation is a
+//! convention, not an error.
 
+pub mod gmsh;
 mod structured;
 
 pub use structured::Diagonal;
