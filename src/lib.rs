@@ -3,9 +3,10 @@
 //! (units, signs, the paper's ambiguities settled) are those of `docs/MODEL.md`.
 //!
 //! The numerics take data, not the configuration. The data flow is one way:
-//! [`mesh`] (a validated triangulation with named boundary patches) and [`thickness`] and
-//! [`material`] → a [`problem::Problem`] (Dirichlet conditions and loads as data) → the
-//! [`solver`] (the two half-steps over [`fem`]'s kernels and dof maps, and the staggered loop)
+//! [`geometry`] (floe outlines, validated polygons with holes) → [`mesh`] (a validated
+//! triangulation with named boundary patches) and [`thickness`] and [`material`] → a
+//! [`problem::Problem`] (Dirichlet conditions and loads as data) → the [`solver`] (the two
+//! half-steps over [`fem`]'s kernels and dof maps, and the staggered loop)
 //! → [`post`] (energies, forces on any patch, Ψ and stress per element) → [`protocols`]
 //! (displacement loading, the traction ramp and its bisection). Above them, [`experiment`]
 //! turns a [`config::Config`] (the TOML file) into the paper's problem, and the output,
@@ -51,6 +52,7 @@ pub mod fem;
 pub mod fields;
 pub mod figures;
 pub mod gallery;
+pub mod geometry;
 pub mod linalg;
 pub mod material;
 pub mod mesh;

@@ -1,11 +1,12 @@
 //! The layering rule of the README's design section: the numerics take data, not the
-//! configuration. No module from `mesh` to `protocols` may use the configuration, TOML, the
+//! configuration. No module from `geometry` to `protocols` may use the configuration, TOML, the
 //! plotting, command-line or thread-pool crates.
 
 use std::path::{Path, PathBuf};
 
 /// The numeric modules, as files or folders under `src/`.
-const NUMERICS: [&str; 10] = [
+const NUMERICS: [&str; 11] = [
+    "geometry.rs",
     "mesh",
     "thickness.rs",
     "material.rs",

@@ -2,14 +2,17 @@
 //! patches and the topology that fragments and boundary conditions need.
 //!
 //! [`Mesh::new`] is the one door: every mesh, built here ([`Mesh::rectangle`], the paper's
-//! structured mesh) or brought by a caller, is validated there. It refuses indices out of
-//! range, repeated nodes in a triangle, zero-area and duplicate triangles, edges shared by more
-//! than two triangles and patches that name interior edges; it **fixes** clockwise triangles
-//! (swapping their last two nodes) and reports how many it fixed ([`Mesh::reoriented`]), since
-//! an imported mesh's orientation is a convention, not an error.
+//! structured mesh; [`Mesh::from_polygon`], a graded mesh of any floe outline) or brought by
+//! a caller, is validated there. It refuses indices out of range, repeated nodes in a
+//! triangle, zero-area and duplicate triangles, edges shared by more than two triangles and
+//! patches that name interior edges; it **fixes** clockwise triangles (swapping their last two
+//! nodes) and reports how many it fixed ([`Mesh::reoriented`]), since an imported mesh's
+//! orientation is a convention, not an error.
 
+mod polygon;
 mod structured;
 
+pub use polygon::{MeshOptions, MeshReport, PolygonMeshError, RefinementZone};
 pub use structured::Diagonal;
 
 use std::collections::HashMap;
