@@ -8,7 +8,7 @@
 
 pub use crate::material::{Lame, PsiForm};
 pub use crate::mesh::Diagonal;
-pub use crate::problem::{PhaseBoundary, PhaseMass};
+pub use crate::problem::{PhaseBoundary, PhaseMass, Support};
 pub use crate::protocols::{Search, StartFrom};
 pub use crate::solver::{Acceleration, ElasticitySolver, PhaseSolver};
 pub use crate::thickness::Sampling;
@@ -73,42 +73,179 @@ pub struct Config {
     pub loading: LoadingConfig,
     pub solver: SolverConfig,
     pub fracture: FractureConfig,
+    /// `[[loads]]`: loads on any part of the boundary; when present they replace the paper's
+    /// edge conditions (`boundary.right` and the left-edge loadings).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub loads: Vec<LoadConfig>,
 }
 
-/// The floe's rectangle, in metres; its lower-left corner is the origin.
+/// The floe's shape.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FloeShape {
+    /// [0, width] × [0, height].
+    Rectangle,
+    /// An outline with optional holes, inline or from a GeoJSON file.
+    Polygon,
+}
+
+/// A named group of a polygon floe's edges, a boundary patch of its own.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PatchConfig {
+    pub name: String,
+    /// Indices of outline edges (edge k joins vertex k and k + 1, in the order given).
+    pub edges: Vec<usize>,
+}
+
+/// The floe: the paper's rectangle (lower-left corner at the origin, m) or a polygon.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FloeConfig {
+    pub shape: FloeShape,
     pub width: f64,
     pub height: f64,
+    /// `polygon`: the outline's vertices [x, y] in m, in either orientation.
+    pub outline: Vec<[f64; 2]>,
+    /// `polygon`: the holes, each a ring of vertices.
+    pub holes: Vec<Vec<[f64; 2]>>,
+    /// `polygon`: a GeoJSON file with the polygon (read into `outline` and `holes` when the
+    /// configuration is loaded, so the resolved configuration stands alone).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// `polygon`: named groups of outline edges.
+    pub patches: Vec<PatchConfig>,
 }
 
 impl Default for FloeConfig {
     fn default() -> Self {
         FloeConfig {
+            shape: FloeShape::Rectangle,
             width: 1000.0,
             height: 1000.0,
+            outline: Vec::new(),
+            holes: Vec::new(),
+            file: None,
+            patches: Vec::new(),
         }
     }
 }
 
-/// The structured mesh: `nx` × `ny` squares, each split in two triangles.
+/// How the floe is meshed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MeshKind {
+    /// The paper's `nx` × `ny` squares of the rectangle, each split in two triangles.
+    Structured,
+    /// A constrained Delaunay triangulation of the floe, graded near thin ice and loads.
+    Delaunay,
+    /// A Gmsh MSH 4.1 file.
+    Gmsh,
+}
+
+/// The mesh.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MeshConfig {
+    pub kind: MeshKind,
     pub nx: usize,
     pub ny: usize,
     pub diagonal: Diagonal,
+    /// `delaunay`: the largest cell away from thin ice and loads, m.
+    pub cell_size: f64,
+    /// `delaunay`: the cell within the thin-ice bands and near loaded points, m (default
+    /// d_m/2: four cells across a band's full-depth core of width 2 d_m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fine_cell_size: Option<f64>,
+    /// `delaunay`: the smallest angle of a triangle, degrees.
+    pub min_angle: f64,
+    /// `gmsh`: the MSH file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
 }
 
 impl Default for MeshConfig {
     fn default() -> Self {
         MeshConfig {
+            kind: MeshKind::Structured,
             nx: 200,
             ny: 200,
             diagonal: Diagonal::Right,
+            cell_size: 20.0,
+            fine_cell_size: None,
+            min_angle: 25.0,
+            file: None,
         }
     }
+}
+
+/// What a `[[loads]]` entry is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LoadKind {
+    /// A traction (N/m) or pressure on a patch.
+    Traction,
+    /// A prescribed displacement (m) of a patch.
+    Displacement,
+    /// A force (N) at a boundary point, spread over `width`.
+    Force,
+    /// A discrete-element model's contact forces from a CSV file: rows
+    /// `other_id, Fx, Fy, px, py, torque, overlap`, each a `force` (read into `force` entries
+    /// when the configuration is loaded).
+    Contacts,
+}
+
+/// One `[[loads]]` entry; which keys apply depends on `kind`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadConfig {
+    pub kind: LoadKind,
+    /// `traction`, `displacement`: the patch's name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub patch: Option<String>,
+    /// `traction`: [tx, ty], N/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub traction: Option<[f64; 2]>,
+    /// `traction`: a pressure in N/m, positive into the floe (instead of `traction`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pressure: Option<f64>,
+    /// `displacement`: m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ux: Option<f64>,
+    /// `displacement`: m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uy: Option<f64>,
+    /// `displacement`: scaled by the load factor (default: fixed).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub scaled: bool,
+    /// `force`: the point [x, y], m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at: Option<[f64; 2]>,
+    /// `force`: [fx, fy], N.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force: Option<[f64; 2]>,
+    /// `force`, `contacts`: the width of boundary the force is spread over, m (default two
+    /// cells there).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub width: Option<f64>,
+    /// `contacts`: the CSV file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// `force` read from a contacts file: the file and its line, the other floe's id, the
+    /// torque and the overlap (recorded, not used).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact: Option<ContactRecord>,
+}
+
+/// Where a `force` load read from a contacts file came from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactRecord {
+    pub file: String,
+    pub line: usize,
+    pub other_id: f64,
+    pub torque: f64,
+    pub overlap: f64,
 }
 
 /// Elastic and fracture constants (MODEL.md).
@@ -127,6 +264,8 @@ pub struct MaterialConfig {
     pub residual_stiffness: f64,
     pub lame: Lame,
     pub psi: PsiForm,
+    /// ρ in kg/m³ (free floes' rigid-body inertia, fragment masses).
+    pub density: f64,
 }
 
 impl Default for MaterialConfig {
@@ -140,6 +279,7 @@ impl Default for MaterialConfig {
             residual_stiffness: PAPER_RESIDUAL_STIFFNESS,
             lame: Lame::Paper,
             psi: PsiForm::Consistent,
+            density: ICE_DENSITY,
         }
     }
 }
@@ -153,6 +293,7 @@ impl From<&MaterialConfig> for crate::material::Material {
         material.length_scale = m.length_scale;
         material.residual_stiffness = m.residual_stiffness;
         material.psi = m.psi;
+        material.density = m.density;
         material
     }
 }
@@ -165,6 +306,8 @@ pub enum ThicknessKind {
     Line,
     Dfn,
     Segments,
+    /// Gridded values from a file (`thickness.file`), interpolated bilinearly.
+    Grid,
 }
 
 /// One explicit thin-ice segment: endpoints in metres, thickness along it in metres.
@@ -212,6 +355,9 @@ pub struct ThicknessConfig {
     pub angle_range: [f64; 2],
     /// `segments`: the explicit list.
     pub segments: Vec<SegmentConfig>,
+    /// `grid`: a CSV of x, y, h on a regular grid or an ESRI ASCII raster.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
 }
 
 impl Default for ThicknessConfig {
@@ -234,6 +380,7 @@ impl Default for ThicknessConfig {
             height_range: None,
             angle_range: [0.0, 360.0],
             segments: Vec::new(),
+            file: None,
         }
     }
 }
@@ -252,12 +399,16 @@ pub enum RightEdge {
 #[serde(default, deny_unknown_fields)]
 pub struct BoundaryConfig {
     pub right: RightEdge,
+    /// `held` by the Dirichlet conditions (the paper's right edge, or displacement loads), or
+    /// `free` (inertia relief; only with `[[loads]]` and no displacement load).
+    pub support: Support,
 }
 
 impl Default for BoundaryConfig {
     fn default() -> Self {
         BoundaryConfig {
             right: RightEdge::Clamped,
+            support: Support::Held,
         }
     }
 }
@@ -474,8 +625,15 @@ impl Config {
                 location: None,
                 message: e.message().to_string(),
             })?;
+        let base = source
+            .file
+            .as_ref()
+            .and_then(|(name, _)| Path::new(name).parent().map(Path::to_path_buf))
+            .unwrap_or_default();
+        config.resolve_files(&base).map_err(|e| source.locate(e))?;
         config.resolve();
         config.validate().map_err(|e| source.locate(e))?;
+        config.validate_floe().map_err(|e| source.locate(e))?;
         Ok(config)
     }
 
@@ -502,15 +660,37 @@ impl Config {
 
     /// The centre of a `line` thickness: `thickness.center`, or the floe's centre.
     pub fn line_center(&self) -> [f64; 2] {
+        let [lo, hi] = self.extent();
         self.thickness
             .center
-            .unwrap_or([self.floe.width / 2.0, self.floe.height / 2.0])
+            .unwrap_or([0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])])
     }
 
     /// The length of a `line` thickness: `thickness.length`, or the floe's height (a
     /// vertical line then spans the floe).
     pub fn line_length(&self) -> f64 {
-        self.thickness.length.unwrap_or(self.floe.height)
+        let [lo, hi] = self.extent();
+        self.thickness.length.unwrap_or(hi[1] - lo[1])
+    }
+
+    /// The floe's bounding box [lower-left, upper-right], m: the rectangle, or the box of a
+    /// polygon's outline (a Gmsh floe's is known only from its mesh: the rectangle's keys
+    /// stand in).
+    pub fn extent(&self) -> [[f64; 2]; 2] {
+        let f = &self.floe;
+        if f.shape == FloeShape::Polygon && !f.outline.is_empty() {
+            let mut lo = [f64::INFINITY; 2];
+            let mut hi = [f64::NEG_INFINITY; 2];
+            for p in &f.outline {
+                for c in 0..2 {
+                    lo[c] = lo[c].min(p[c]);
+                    hi[c] = hi[c].max(p[c]);
+                }
+            }
+            [lo, hi]
+        } else {
+            [[0.0, 0.0], [f.width, f.height]]
+        }
     }
 
     /// Checks ranges; the error names the key and the value.
@@ -695,6 +875,419 @@ impl Config {
         Ok(())
     }
 
+    /// Reads the input files a configuration names, relative to `base` (the configuration
+    /// file's folder; the working folder for `--set`), into the configuration itself: a
+    /// GeoJSON floe into `floe.outline` and `floe.holes`, a contacts CSV into `force` loads
+    /// (each with its file and line), so that the resolved configuration stands alone. Paths
+    /// kept (the mesh file) are made absolute. Default force widths are filled in.
+    pub fn resolve_files(&mut self, base: &Path) -> Result<(), ConfigError> {
+        let absolute = |name: &str| -> String {
+            let p = Path::new(name);
+            let joined = if p.is_absolute() {
+                p.to_path_buf()
+            } else {
+                base.join(p)
+            };
+            std::path::absolute(&joined)
+                .unwrap_or(joined)
+                .display()
+                .to_string()
+        };
+        if let Some(file) = self.floe.file.clone() {
+            let path = absolute(&file);
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| ConfigError::key("floe.file", format!("cannot read `{path}`: {e}")))?;
+            let value: serde_json::Value = serde_json::from_str(&text)
+                .map_err(|e| ConfigError::key("floe.file", format!("`{path}` is not JSON: {e}")))?;
+            let polygon = crate::geometry::Polygon::from_geojson(&value)
+                .map_err(|e| ConfigError::key("floe.file", format!("`{path}`: {e}")))?;
+            self.floe.shape = FloeShape::Polygon;
+            self.floe.outline = user_ring(&polygon, crate::geometry::Ring::Outline);
+            self.floe.holes = (0..polygon.holes().len())
+                .map(|h| user_ring(&polygon, crate::geometry::Ring::Hole(h)))
+                .collect();
+            self.floe.file = Some(path);
+        }
+        if let Some(file) = self.mesh.file.clone() {
+            self.mesh.file = Some(absolute(&file));
+        }
+        if let Some(file) = self.thickness.file.clone() {
+            let path = absolute(&file);
+            read_grid(&path)?;
+            self.thickness.file = Some(path);
+        }
+        let default_width = 2.0 * self.fine_cell_size();
+        let mut loads = Vec::with_capacity(self.loads.len());
+        for (k, load) in std::mem::take(&mut self.loads).into_iter().enumerate() {
+            if load.kind != LoadKind::Contacts {
+                let mut load = load;
+                if load.kind == LoadKind::Force && load.width.is_none() {
+                    load.width = Some(default_width);
+                }
+                loads.push(load);
+                continue;
+            }
+            let key = format!("loads[{k}].file");
+            let Some(file) = &load.file else {
+                return Err(ConfigError::key(&key, "a `contacts` load needs `file`"));
+            };
+            let path = absolute(file);
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| ConfigError::key(&key, format!("cannot read `{path}`: {e}")))?;
+            let width = load.width.unwrap_or(default_width);
+            for contact in parse_contacts(&path, &text).map_err(|m| ConfigError {
+                key: Some(key.clone()),
+                location: Some(path.clone()),
+                message: m,
+            })? {
+                loads.push(LoadConfig {
+                    kind: LoadKind::Force,
+                    at: Some(contact.0),
+                    force: Some(contact.1),
+                    width: Some(width),
+                    contact: Some(contact.2),
+                    ..LoadConfig::empty(LoadKind::Force)
+                });
+            }
+        }
+        self.loads = loads;
+        Ok(())
+    }
+
+    /// The cell size near thin ice and loads: `mesh.fine_cell_size`, by default d_m/2 (four
+    /// cells across a thin-ice band's full-depth core), for the structured mesh its cells.
+    pub fn fine_cell_size(&self) -> f64 {
+        match self.mesh.kind {
+            MeshKind::Structured => (self.floe.width / self.mesh.nx.max(1) as f64)
+                .max(self.floe.height / self.mesh.ny.max(1) as f64),
+            _ => self
+                .mesh
+                .fine_cell_size
+                .unwrap_or(0.5 * self.thickness.mollifier_width)
+                .max(f64::MIN_POSITIVE),
+        }
+    }
+
+    /// The floe's polygon: the outline and holes of a `polygon` floe, or the rectangle's
+    /// four corners (edges bottom, right, top, left).
+    pub fn floe_polygon(&self) -> Result<crate::geometry::Polygon, ConfigError> {
+        let f = &self.floe;
+        match f.shape {
+            FloeShape::Rectangle => crate::geometry::Polygon::new(
+                vec![
+                    [0.0, 0.0],
+                    [f.width, 0.0],
+                    [f.width, f.height],
+                    [0.0, f.height],
+                ],
+                Vec::new(),
+            )
+            .map_err(|e| ConfigError::key("floe.width", e.to_string())),
+            FloeShape::Polygon => crate::geometry::Polygon::new(f.outline.clone(), f.holes.clone())
+                .map_err(|e| {
+                    use crate::geometry::{GeometryError as G, Ring};
+                    let hole = match &e {
+                        G::NonFinite { ring, .. }
+                        | G::TooFewPoints { ring, .. }
+                        | G::ZeroLengthEdge { ring, .. }
+                        | G::ZeroArea { ring }
+                        | G::SelfIntersection { ring, .. } => match ring {
+                            Ring::Hole(h) => Some(*h),
+                            Ring::Outline => None,
+                        },
+                        G::HoleCrossesOutline { hole, .. } | G::HoleOutside { hole, .. } => {
+                            Some(*hole)
+                        }
+                        G::HolesCross { holes, .. } => Some(holes[1]),
+                        G::HoleInHole { inner, .. } => Some(*inner),
+                        G::GeoJson(_) => None,
+                    };
+                    let key = match hole {
+                        Some(h) => format!("floe.holes[{h}]"),
+                        None => "floe.outline".to_string(),
+                    };
+                    ConfigError::key(&key, e.to_string())
+                }),
+        }
+    }
+
+    /// The names of the floe's boundary patches that the configuration alone determines
+    /// (`None` for a Gmsh mesh, whose names are in its file).
+    pub fn patch_names(&self) -> Option<Vec<String>> {
+        let f = &self.floe;
+        match (self.mesh.kind, f.shape) {
+            (MeshKind::Gmsh, _) => None,
+            (_, FloeShape::Rectangle) => Some(
+                [
+                    "left", "right", "bottom", "top", "edge-0", "edge-1", "edge-2", "edge-3",
+                ]
+                .iter()
+                .map(|s| s.to_string())
+                .filter(|n| self.mesh.kind == MeshKind::Delaunay || !n.starts_with("edge-"))
+                .collect(),
+            ),
+            (_, FloeShape::Polygon) => {
+                let mut names: Vec<String> =
+                    (0..f.outline.len()).map(|k| format!("edge-{k}")).collect();
+                for (h, ring) in f.holes.iter().enumerate() {
+                    names.extend((0..ring.len()).map(|k| format!("hole-{h}-edge-{k}")));
+                }
+                names.extend(f.patches.iter().map(|p| p.name.clone()));
+                Some(names)
+            }
+        }
+    }
+
+    /// Checks the floe's shape, mesh and loads: the polygon, the patches the loads name, the
+    /// points of forces, and the combinations of keys that cannot work.
+    pub fn validate_floe(&self) -> Result<(), ConfigError> {
+        let f = &self.floe;
+        let m = &self.mesh;
+        if f.shape == FloeShape::Polygon && f.outline.is_empty() {
+            return Err(ConfigError::key(
+                "floe.outline",
+                "shape = \"polygon\" needs `outline` (or `file`)",
+            ));
+        }
+        if f.shape == FloeShape::Polygon && m.kind == MeshKind::Structured {
+            return Err(ConfigError::key(
+                "mesh.kind",
+                "a polygon floe needs mesh.kind = \"delaunay\" (or \"gmsh\"); \"structured\" meshes the rectangle only",
+            ));
+        }
+        let polygon = if m.kind == MeshKind::Gmsh {
+            None
+        } else {
+            Some(self.floe_polygon()?)
+        };
+        if m.kind == MeshKind::Delaunay {
+            if !(m.cell_size.is_finite() && m.cell_size > 0.0) {
+                return Err(ConfigError::key(
+                    "mesh.cell_size",
+                    format!("must be a positive number, got {}", m.cell_size),
+                ));
+            }
+            if let Some(fine) = m.fine_cell_size
+                && !(fine.is_finite() && fine > 0.0 && fine <= m.cell_size)
+            {
+                return Err(ConfigError::key(
+                    "mesh.fine_cell_size",
+                    format!(
+                        "must be positive and at most mesh.cell_size = {}, got {fine}",
+                        m.cell_size
+                    ),
+                ));
+            }
+            if !(m.min_angle.is_finite() && m.min_angle > 0.0 && m.min_angle <= 30.0) {
+                return Err(ConfigError::key(
+                    "mesh.min_angle",
+                    format!("must lie in (0, 30] degrees, got {}", m.min_angle),
+                ));
+            }
+        }
+        if self.thickness.kind == ThicknessKind::Grid && self.thickness.file.is_none() {
+            return Err(ConfigError::key(
+                "thickness.file",
+                "thickness.kind = \"grid\" needs `file` (a CSV of x, y, h or an ESRI ASCII raster)",
+            ));
+        }
+        if m.kind == MeshKind::Gmsh && m.file.is_none() {
+            return Err(ConfigError::key(
+                "mesh.file",
+                "mesh.kind = \"gmsh\" needs `file`",
+            ));
+        }
+        let gmsh_names = match (&m.kind, &m.file) {
+            (MeshKind::Gmsh, Some(file)) => {
+                let mesh = crate::mesh::gmsh::read_msh(Path::new(file))
+                    .map_err(|e| ConfigError::key("mesh.file", e.to_string()))?;
+                Some(
+                    mesh.patches()
+                        .iter()
+                        .map(|p| p.name.clone())
+                        .collect::<Vec<_>>(),
+                )
+            }
+            _ => None,
+        };
+        let names = self.patch_names().or(gmsh_names).unwrap_or_default();
+        for (i, p) in f.patches.iter().enumerate() {
+            if p.edges.is_empty() || p.name.is_empty() {
+                return Err(ConfigError::key(
+                    &format!("floe.patches[{i}]"),
+                    "needs a `name` and at least one edge in `edges`",
+                ));
+            }
+            if let Some(&e) = p.edges.iter().find(|&&e| e >= f.outline.len()) {
+                return Err(ConfigError::key(
+                    &format!("floe.patches[{i}].edges"),
+                    format!(
+                        "edge {e} does not exist: the outline has {} edges",
+                        f.outline.len()
+                    ),
+                ));
+            }
+        }
+        if self.loads.is_empty() {
+            if self.boundary.support == Support::Free {
+                return Err(ConfigError::key(
+                    "boundary.support",
+                    "a free floe needs [[loads]] (the paper's loading clamps the right edge)",
+                ));
+            }
+            for side in ["left", "right"] {
+                if !names.iter().any(|n| n == side) {
+                    return Err(ConfigError::key(
+                        "loads",
+                        format!(
+                            "the paper's loading needs a patch called `{side}`: name one in [[floe.patches]] (or in the mesh file), or give [[loads]]"
+                        ),
+                    ));
+                }
+            }
+            return Ok(());
+        }
+        if self.loading.kind != LoadingKind::TractionRamp {
+            return Err(ConfigError::key(
+                "loading.kind",
+                "with [[loads]] the loading is the load factor's ramp: use loading.kind = \"traction-ramp\" (displacements are `displacement` loads)",
+            ));
+        }
+        for (k, l) in self.loads.iter().enumerate() {
+            let key = |name: &str| format!("loads[{k}].{name}");
+            let allowed: &[&str] = match l.kind {
+                LoadKind::Traction => &["patch", "traction", "pressure"],
+                LoadKind::Displacement => &["patch", "ux", "uy", "scaled"],
+                LoadKind::Force => &["at", "force", "width", "contact"],
+                LoadKind::Contacts => &["file", "width"],
+            };
+            let present = [
+                ("patch", l.patch.is_some()),
+                ("traction", l.traction.is_some()),
+                ("pressure", l.pressure.is_some()),
+                ("ux", l.ux.is_some()),
+                ("uy", l.uy.is_some()),
+                ("scaled", l.scaled),
+                ("at", l.at.is_some()),
+                ("force", l.force.is_some()),
+                ("width", l.width.is_some()),
+                ("file", l.file.is_some()),
+                ("contact", l.contact.is_some()),
+            ];
+            if let Some((name, _)) = present.iter().find(|(n, p)| *p && !allowed.contains(n)) {
+                return Err(ConfigError::key(
+                    &key(name),
+                    format!(
+                        "does not apply to a `{}` load (its keys: {})",
+                        kind_name(l.kind),
+                        allowed.join(", ")
+                    ),
+                ));
+            }
+            let finite2 = |name: &str, v: Option<[f64; 2]>| -> Result<(), ConfigError> {
+                match v {
+                    Some(v) if !(v[0].is_finite() && v[1].is_finite()) => Err(ConfigError::key(
+                        &key(name),
+                        format!("must be finite, got [{}, {}]", v[0], v[1]),
+                    )),
+                    _ => Ok(()),
+                }
+            };
+            finite2("traction", l.traction)?;
+            finite2("at", l.at)?;
+            finite2("force", l.force)?;
+            for (name, v) in [("pressure", l.pressure), ("ux", l.ux), ("uy", l.uy)] {
+                if let Some(v) = v
+                    && !v.is_finite()
+                {
+                    return Err(ConfigError::key(
+                        &key(name),
+                        format!("must be finite, got {v}"),
+                    ));
+                }
+            }
+            match l.kind {
+                LoadKind::Traction | LoadKind::Displacement => {
+                    let Some(patch) = &l.patch else {
+                        return Err(ConfigError::key(&key("patch"), "is required"));
+                    };
+                    if !names.iter().any(|n| n == patch) {
+                        return Err(ConfigError::key(
+                            &key("patch"),
+                            format!(
+                                "no boundary patch is called `{patch}`; the floe's patches: {}",
+                                names.join(", ")
+                            ),
+                        ));
+                    }
+                    if l.kind == LoadKind::Traction && l.traction.is_some() == l.pressure.is_some()
+                    {
+                        return Err(ConfigError::key(
+                            &key("traction"),
+                            "a `traction` load needs exactly one of `traction` = [tx, ty] and `pressure`",
+                        ));
+                    }
+                    if l.kind == LoadKind::Displacement {
+                        if l.ux.is_none() && l.uy.is_none() {
+                            return Err(ConfigError::key(
+                                &key("ux"),
+                                "a `displacement` load needs `ux`, `uy` or both",
+                            ));
+                        }
+                        if self.boundary.support == Support::Free {
+                            return Err(ConfigError::key(
+                                "boundary.support",
+                                format!(
+                                    "a free floe cannot have a displacement load (loads[{k}] holds it)"
+                                ),
+                            ));
+                        }
+                    }
+                }
+                LoadKind::Force => {
+                    let (Some(at), Some(_)) = (l.at, l.force) else {
+                        return Err(ConfigError::key(
+                            &key("force"),
+                            "a `force` load needs `at` and `force`",
+                        ));
+                    };
+                    let width = l.width.unwrap_or(0.0);
+                    if !(width.is_finite() && width > 0.0) {
+                        return Err(ConfigError::key(
+                            &key("width"),
+                            format!("must be a positive number, got {width}"),
+                        ));
+                    }
+                    if let Some(polygon) = &polygon {
+                        let d = polygon.distance_to_boundary(at);
+                        if d > width {
+                            let origin = match &l.contact {
+                                Some(c) => format!(" (contacts file {} line {})", c.file, c.line),
+                                None => String::new(),
+                            };
+                            return Err(ConfigError::key(
+                                &key("at"),
+                                format!(
+                                    "[{}, {}]{origin} is {d:.4} m from the floe's boundary, farther than the width {width} m",
+                                    at[0], at[1]
+                                ),
+                            ));
+                        }
+                    }
+                }
+                LoadKind::Contacts => {}
+            }
+        }
+        let holds = self.loads.iter().any(|l| l.kind == LoadKind::Displacement);
+        if self.boundary.support == Support::Held && !holds {
+            return Err(ConfigError::key(
+                "boundary.support",
+                "nothing holds the floe: give a `displacement` load or set boundary.support = \"free\"",
+            ));
+        }
+        Ok(())
+    }
+
     /// The configuration as TOML text (every key explicit after [`Config::resolve`]).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_else(|e| format!("# cannot serialise: {e}\n"))
@@ -735,6 +1328,118 @@ fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), Confi
     }
     current.insert(parts[parts.len() - 1].to_string(), parsed);
     Ok(())
+}
+
+/// Reads a thickness grid file, with errors naming `thickness.file`, the file and the line.
+pub fn read_grid(path: &str) -> Result<crate::grid::Grid, ConfigError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ConfigError::key("thickness.file", format!("cannot read `{path}`: {e}")))?;
+    crate::grid::Grid::parse(&text).map_err(|e| ConfigError {
+        key: Some("thickness.file".to_string()),
+        location: Some(path.to_string()),
+        message: e.to_string(),
+    })
+}
+
+/// A ring of `polygon` in the order its caller gave it (the polygon stores the outline
+/// counter-clockwise and the holes clockwise, keeping vertex 0 first).
+fn user_ring(polygon: &crate::geometry::Polygon, ring: crate::geometry::Ring) -> Vec<[f64; 2]> {
+    let mut r = polygon.ring(ring).to_vec();
+    if polygon.was_reversed(ring) {
+        r[1..].reverse();
+    }
+    r
+}
+
+/// The name of a load kind, as in the file.
+fn kind_name(kind: LoadKind) -> &'static str {
+    match kind {
+        LoadKind::Traction => "traction",
+        LoadKind::Displacement => "displacement",
+        LoadKind::Force => "force",
+        LoadKind::Contacts => "contacts",
+    }
+}
+
+impl LoadConfig {
+    /// An entry of `kind` with no other key.
+    pub fn empty(kind: LoadKind) -> LoadConfig {
+        LoadConfig {
+            kind,
+            patch: None,
+            traction: None,
+            pressure: None,
+            ux: None,
+            uy: None,
+            scaled: false,
+            at: None,
+            force: None,
+            width: None,
+            file: None,
+            contact: None,
+        }
+    }
+}
+
+/// A contact read from a CSV file: the point (m), the force (N) and its record.
+pub type Contact = ([f64; 2], [f64; 2], ContactRecord);
+
+/// The rows of a contacts CSV file: `other_id, Fx, Fy, px, py, torque, overlap` (N, m),
+/// comma-separated; blank lines and lines starting with `#` are skipped, and a first line
+/// that is not numbers is a header.
+pub fn parse_contacts(name: &str, text: &str) -> Result<Vec<Contact>, String> {
+    const COLUMNS: [&str; 7] = ["other_id", "Fx", "Fy", "px", "py", "torque", "overlap"];
+    let mut rows = Vec::new();
+    let mut first = true;
+    for (i, line) in text.lines().enumerate() {
+        let line_no = i + 1;
+        let trimmed = line.trim();
+        if trimmed.is_empty() || trimmed.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = trimmed.split(',').map(str::trim).collect();
+        let numbers: Vec<Option<f64>> = fields.iter().map(|f| f.parse::<f64>().ok()).collect();
+        if first && numbers.iter().any(Option::is_none) {
+            first = false;
+            continue;
+        }
+        first = false;
+        if fields.len() != COLUMNS.len() {
+            return Err(format!(
+                "line {line_no}: {} columns, expected 7 ({})",
+                fields.len(),
+                COLUMNS.join(", ")
+            ));
+        }
+        let mut v = [0.0; 7];
+        for (c, (field, number)) in fields.iter().zip(&numbers).enumerate() {
+            match number {
+                Some(x) if x.is_finite() => v[c] = *x,
+                _ => {
+                    return Err(format!(
+                        "line {line_no}, column {} ({}): `{field}` is not a finite number",
+                        c + 1,
+                        COLUMNS[c]
+                    ));
+                }
+            }
+        }
+        rows.push((
+            [v[3], v[4]],
+            [v[1], v[2]],
+            ContactRecord {
+                file: name.to_string(),
+                line: line_no,
+                other_id: v[0],
+                torque: v[5],
+                overlap: v[6],
+            },
+        ));
+    }
+    if rows.is_empty() {
+        return Err("has no contact rows".to_string());
+    }
+    Ok(rows)
 }
 
 /// The 1-based line on which a dotted key (`mesh.nx`, `thickness.segments[1].height`) is

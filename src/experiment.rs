@@ -3,16 +3,20 @@
 //! Boundary conditions), run by a protocol of [`crate::protocols`]: a displacement-loaded
 //! run (eqs. 11, 12) or the traction ramp of section 3.3 (eq. 13).
 
-use crate::config::{Config, LoadingKind, RightEdge, ThicknessKind};
+use crate::config::{Config, FloeShape, LoadKind, LoadingKind, MeshKind, RightEdge, ThicknessKind};
 use crate::fem::Elements;
 use crate::material::Material;
 use crate::mesh::Mesh;
+use crate::mesh::{MeshOptions, RefinementZone};
+use crate::mesh::{MeshQuality, Patch, gmsh};
 use crate::post;
+use crate::problem::ProblemError;
 use crate::problem::{Component, Dirichlet, Load, ModelOptions, Problem};
 use crate::protocols::{self, DisplacementFracture, RampOptions, TractionFracture};
 use crate::solver::{SolverError, SolverOptions, Staggered, StopCriteria, Timings};
 use crate::thickness::{Network, Segment, Thickness, ThicknessField};
 use serde::Serialize;
+use std::path::Path;
 use std::time::Instant;
 
 pub use crate::protocols::StepRecord;
@@ -22,8 +26,13 @@ pub use crate::protocols::StepRecord;
 pub struct MeshInfo {
     pub nodes: usize,
     pub triangles: usize,
-    /// m.
+    /// m (the largest side of a triangle's bounding box: the structured mesh's squares).
     pub cell_size: f64,
+    /// The shortest and longest triangle edges (m) and the smallest angle (degrees).
+    #[serde(flatten)]
+    pub quality: MeshQuality,
+    /// Triangles given clockwise and turned (a Gmsh file's).
+    pub reoriented: usize,
 }
 
 /// The thickness field of a run, as reported.
@@ -65,8 +74,11 @@ impl From<&Segment> for SegmentInfo {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunReport {
     pub fractured: bool,
-    /// The first traction at which the floe broke, N/m (traction ramp only).
+    /// The first traction at which the floe broke, N/m (the paper's traction ramp only).
     pub critical_load: Option<f64>,
+    /// With `[[loads]]`: the first load factor at which the floe broke.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub critical_load_factor: Option<f64>,
     /// The intact floe's reaction at the prescribed displacement, N (displacement loading).
     pub intact_reaction: Option<f64>,
     pub steps: Vec<StepRecord>,
@@ -83,10 +95,13 @@ pub struct RunReport {
 pub struct PaperProblem {
     pub problem: Problem,
     pub probe: Vec<f64>,
+    /// The thickness field (its segments are those of the summary).
+    pub field: ThicknessField,
 }
 
-/// The thickness field of a configuration (after [`Config::resolve`]).
-pub fn thickness_field(config: &Config) -> ThicknessField {
+/// The thickness field of a configuration (after [`Config::resolve`]) on a floe whose
+/// region `inside` tells (random centres are drawn there).
+pub fn thickness_field_in(config: &Config, inside: impl Fn([f64; 2]) -> bool) -> ThicknessField {
     let t = &config.thickness;
     let segments = match t.kind {
         ThicknessKind::Uniform => Vec::new(),
@@ -96,7 +111,7 @@ pub fn thickness_field(config: &Config) -> ThicknessField {
             config.line_length(),
             t.height,
         )],
-        ThicknessKind::Dfn => network(config).segments(t.seed, t.sample),
+        ThicknessKind::Dfn => network(config).segments_in(t.seed, t.sample, inside),
         ThicknessKind::Segments => t
             .segments
             .iter()
@@ -106,8 +121,17 @@ pub fn thickness_field(config: &Config) -> ThicknessField {
                 height: s.height,
             })
             .collect(),
+        ThicknessKind::Grid => Vec::new(),
+    };
+    // The configuration has read the file once already (and refused it if bad).
+    let grid = match (&t.kind, &t.file) {
+        (ThicknessKind::Grid, Some(file)) => {
+            crate::config::read_grid(file).ok().map(std::sync::Arc::new)
+        }
+        _ => None,
     };
     ThicknessField {
+        grid,
         intact: t.value,
         floor: t.floor,
         mollifier_width: t.mollifier_width,
@@ -116,12 +140,19 @@ pub fn thickness_field(config: &Config) -> ThicknessField {
     }
 }
 
-/// The random network of a configuration: centres uniform in the floe's rectangle.
+/// The thickness field of a configuration on its rectangle (see [`thickness_field_in`]).
+pub fn thickness_field(config: &Config) -> ThicknessField {
+    thickness_field_in(config, |_| true)
+}
+
+/// The random network of a configuration: centres uniform in the floe's bounding box (and
+/// redrawn outside a polygon floe).
 pub fn network(config: &Config) -> Network {
     let t = &config.thickness;
+    let [lo, hi] = config.extent();
     Network {
-        x_range: [0.0, config.floe.width],
-        y_range: [0.0, config.floe.height],
+        x_range: [lo[0], hi[0]],
+        y_range: [lo[1], hi[1]],
         count: t.count,
         angle_range: t.angle_range,
         length_range: t.length_range,
@@ -129,19 +160,169 @@ pub fn network(config: &Config) -> Network {
     }
 }
 
-/// The problem of a validated, resolved configuration: the structured mesh, the thickness,
-/// the right edge clamped (or on rollers) and the left edge loaded; a traction ramp's load is
-/// the unit traction 1 N/m along −x, so the load factor is L in N/m.
-pub fn paper_problem(config: &Config) -> PaperProblem {
-    let mesh = Mesh::rectangle(
-        config.floe.width,
-        config.floe.height,
-        config.mesh.nx,
-        config.mesh.ny,
-        config.mesh.diagonal,
-    );
+/// The polygon edges (from, to) a patch name covers on a `delaunay` floe.
+fn patch_segments(config: &Config, name: &str) -> Vec<([f64; 2], [f64; 2])> {
+    let f = &config.floe;
+    let ring: Vec<[f64; 2]> = match f.shape {
+        FloeShape::Rectangle => vec![
+            [0.0, 0.0],
+            [f.width, 0.0],
+            [f.width, f.height],
+            [0.0, f.height],
+        ],
+        FloeShape::Polygon => f.outline.clone(),
+    };
+    let edge = |k: usize| (ring[k % ring.len()], ring[(k + 1) % ring.len()]);
+    let rectangle_side = match (f.shape, name) {
+        (FloeShape::Rectangle, "bottom") => Some(0),
+        (FloeShape::Rectangle, "right") => Some(1),
+        (FloeShape::Rectangle, "top") => Some(2),
+        (FloeShape::Rectangle, "left") => Some(3),
+        _ => None,
+    };
+    if let Some(k) = rectangle_side {
+        return vec![edge(k)];
+    }
+    if let Some(k) = name
+        .strip_prefix("edge-")
+        .and_then(|k| k.parse::<usize>().ok())
+    {
+        return vec![edge(k)];
+    }
+    f.patches
+        .iter()
+        .filter(|p| p.name == name)
+        .flat_map(|p| p.edges.iter().map(|&k| edge(k)))
+        .collect()
+}
+
+/// The floe's mesh: the structured rectangle, a graded Delaunay mesh of its polygon, or a
+/// Gmsh file; `segments` are the thin-ice segments the Delaunay mesh resolves.
+pub fn floe_mesh(config: &Config, segments: &[Segment]) -> Result<Mesh, ProblemError> {
+    let m = &config.mesh;
+    match m.kind {
+        MeshKind::Structured => Ok(Mesh::rectangle(
+            config.floe.width,
+            config.floe.height,
+            m.nx,
+            m.ny,
+            m.diagonal,
+        )),
+        MeshKind::Gmsh => {
+            let file = m.file.clone().unwrap_or_default();
+            gmsh::read_msh(Path::new(&file)).map_err(|e| ProblemError::Mesh(e.to_string()))
+        }
+        MeshKind::Delaunay => {
+            let polygon = config
+                .floe_polygon()
+                .map_err(|e| ProblemError::Mesh(e.to_string()))?;
+            let t = &config.thickness;
+            let fine = config.fine_cell_size();
+            // The band where the thickness differs from h0 by more than 1 %: d_m plus
+            // three spreads of the Gaussian exp(−ξ²/(2σ)).
+            let band = t.mollifier_width + 3.0 * t.mollifier_spread.sqrt();
+            let mut zones: Vec<RefinementZone> = segments
+                .iter()
+                .map(|s| RefinementZone::segment(s.a, s.b, band))
+                .collect();
+            let mut loaded: Vec<String> = Vec::new();
+            if config.loads.is_empty() {
+                loaded.push("left".to_string());
+            }
+            for l in &config.loads {
+                match (l.kind, &l.patch, l.at) {
+                    (LoadKind::Force, _, Some(at)) => {
+                        zones.push(RefinementZone::disc(at, l.width.unwrap_or(2.0 * fine)));
+                    }
+                    (_, Some(patch), _) => loaded.push(patch.clone()),
+                    _ => {}
+                }
+            }
+            for name in &loaded {
+                for (a, b) in patch_segments(config, name) {
+                    zones.push(RefinementZone::segment(a, b, fine));
+                }
+            }
+            let options = MeshOptions {
+                cell_size: m.cell_size,
+                min_angle_deg: m.min_angle,
+                fine_cell_size: Some(fine),
+                refine_near: zones,
+                ..MeshOptions::default()
+            };
+            let (mut mesh, _) = Mesh::from_polygon(&polygon, &options)
+                .map_err(|e| ProblemError::Mesh(e.to_string()))?;
+            let mut groups: Vec<(String, Vec<String>)> = match config.floe.shape {
+                FloeShape::Rectangle => ["bottom", "right", "top", "left"]
+                    .iter()
+                    .enumerate()
+                    .map(|(k, n)| (n.to_string(), vec![format!("edge-{k}")]))
+                    .collect(),
+                FloeShape::Polygon => Vec::new(),
+            };
+            groups.extend(config.floe.patches.iter().map(|p| {
+                (
+                    p.name.clone(),
+                    p.edges.iter().map(|k| format!("edge-{k}")).collect(),
+                )
+            }));
+            for (name, parts) in groups {
+                let edges: Vec<[usize; 2]> = parts
+                    .iter()
+                    .filter_map(|part| mesh.patch(part))
+                    .flat_map(|p| p.edges.clone())
+                    .collect();
+                mesh.add_patch(Patch::new(name, edges))
+                    .map_err(|e| ProblemError::Mesh(e.to_string()))?;
+            }
+            Ok(mesh)
+        }
+    }
+}
+
+/// The problem of a validated, resolved configuration. Without `[[loads]]`: the paper's
+/// conditions, the `right` patch clamped (or on rollers) and the `left` patch loaded; a
+/// traction ramp's load is the unit traction 1 N/m along −x, so the load factor is L in N/m.
+/// With `[[loads]]`: those loads, at load factor 1, and the support of `boundary.support`.
+pub fn paper_problem(config: &Config) -> Result<PaperProblem, ProblemError> {
+    // Thin-ice segments first: the Delaunay mesh refines around them. A polygon floe draws
+    // its random centres inside the polygon.
+    let field = match (config.floe.shape, config.mesh.kind) {
+        (FloeShape::Polygon, _) => {
+            let polygon = config
+                .floe_polygon()
+                .map_err(|e| ProblemError::Mesh(e.to_string()))?;
+            thickness_field_in(config, |x| polygon.contains(x))
+        }
+        _ => thickness_field(config),
+    };
+    let mesh = floe_mesh(config, &field.segments)?;
+    let field = if config.mesh.kind == MeshKind::Gmsh && config.thickness.kind == ThicknessKind::Dfn
+    {
+        thickness_field_in(config, |x| mesh.contains(x))
+    } else {
+        field
+    };
+    if field.grid.is_some() {
+        if config.thickness.file.is_some() && field.grid.is_none() {
+            return Err(ProblemError::Mesh(
+                "the thickness grid cannot be read".to_string(),
+            ));
+        }
+        if let Some(x) = mesh
+            .nodes()
+            .iter()
+            .find(|&&x| !field.unfloored(x).is_finite())
+        {
+            return Err(ProblemError::ThicknessOutside { at: *x });
+        }
+    } else if config.thickness.kind == ThicknessKind::Grid {
+        return Err(ProblemError::Mesh(
+            "the thickness grid cannot be read".to_string(),
+        ));
+    }
     let thickness = Thickness::Field {
-        field: thickness_field(config),
+        field: field.clone(),
         sampling: config.thickness.sampling,
     };
     let mut problem =
@@ -149,6 +330,81 @@ pub fn paper_problem(config: &Config) -> PaperProblem {
             phase_boundary: config.solver.phase_bc,
             phase_mass: config.solver.phase_mass,
         });
+    let node_count = problem.mesh.node_count();
+    if !config.loads.is_empty() {
+        problem.support = config.boundary.support;
+        let mut probe: Option<Vec<f64>> = None;
+        for l in &config.loads {
+            let patch = l.patch.clone().unwrap_or_default();
+            match l.kind {
+                LoadKind::Displacement => {
+                    for (component, value) in [(Component::X, l.ux), (Component::Y, l.uy)] {
+                        if let Some(value) = value {
+                            let mut d = Dirichlet::patch(&patch, component, value);
+                            d.scaled = l.scaled;
+                            problem = problem.dirichlet(d);
+                        }
+                    }
+                    if probe.is_none() {
+                        let nodes = problem.mesh.patch_nodes(&patch).unwrap_or_default();
+                        let (ux, uy) = (l.ux.unwrap_or(0.0), l.uy.unwrap_or(0.0));
+                        let norm = ux.hypot(uy);
+                        let dir = if norm > 0.0 {
+                            [ux / norm, uy / norm]
+                        } else {
+                            [1.0, 0.0]
+                        };
+                        probe = Some(post::node_weights(node_count, &nodes, dir));
+                    }
+                }
+                LoadKind::Traction => {
+                    let load = match (l.traction, l.pressure) {
+                        (Some(t), _) => Load::traction(&patch, t),
+                        (None, p) => Load::Pressure {
+                            patch: patch.clone(),
+                            pressure: p.unwrap_or(0.0),
+                        },
+                    };
+                    problem = problem.load(load);
+                }
+                LoadKind::Force | LoadKind::Contacts => {
+                    if let (Some(at), Some(force)) = (l.at, l.force) {
+                        problem = problem.load(Load::Point {
+                            at,
+                            force,
+                            width: l.width.unwrap_or(2.0 * config.fine_cell_size()),
+                        });
+                    }
+                }
+            }
+        }
+        // Without a displacement load, the reaction reported is the applied loads' force
+        // along their resultant: Σ ê·(K u) over the loaded dofs.
+        let probe = match probe {
+            Some(p) => p,
+            None => {
+                let f = problem.nodal_loads()?;
+                let (fx, fy) = f
+                    .chunks_exact(2)
+                    .fold((0.0, 0.0), |(a, b), c| (a + c[0], b + c[1]));
+                let norm = fx.hypot(fy);
+                let dir = if norm > 0.0 {
+                    [fx / norm, fy / norm]
+                } else {
+                    [1.0, 0.0]
+                };
+                let loaded: Vec<usize> = (0..node_count)
+                    .filter(|&k| f[2 * k] != 0.0 || f[2 * k + 1] != 0.0)
+                    .collect();
+                post::node_weights(node_count, &loaded, dir)
+            }
+        };
+        return Ok(PaperProblem {
+            problem,
+            probe,
+            field,
+        });
+    }
     match config.boundary.right {
         RightEdge::Clamped => {
             problem = problem.dirichlet(Dirichlet::patch("right", Component::Both, 0.0));
@@ -172,25 +428,31 @@ pub fn paper_problem(config: &Config) -> PaperProblem {
         LoadingKind::Shear => Some((Component::Y, d, 1.0)),
         LoadingKind::TractionRamp => None,
     };
-    let node_count = problem.mesh.node_count();
     let probe = match loaded {
         Some((component, value, sign)) => {
             problem = problem.dirichlet(Dirichlet::patch("left", component, value));
             // The loaded condition's own dofs (a node also on the right edge stays clamped).
             let index = problem.dirichlet.len() - 1;
             let mut weights = vec![0.0; 2 * node_count];
-            for dof in problem.dirichlet_dofs(index).unwrap_or_default() {
+            for dof in problem.dirichlet_dofs(index)? {
                 weights[dof] = sign;
             }
             weights
         }
         None => {
             problem = problem.load(Load::traction("left", [-1.0, 0.0]));
-            let left = problem.mesh.patch_nodes("left").unwrap_or_default();
+            let left = problem
+                .mesh
+                .patch_nodes("left")
+                .ok_or_else(|| ProblemError::UnknownPatch("left".to_string()))?;
             post::node_weights(node_count, &left, [-1.0, 0.0])
         }
     };
-    PaperProblem { problem, probe }
+    Ok(PaperProblem {
+        problem,
+        probe,
+        field,
+    })
 }
 
 /// A floe set up for a run: the configuration, its problem and the solver.
@@ -205,8 +467,11 @@ pub struct Floe {
 impl Floe {
     /// Builds everything a run needs from a validated, resolved configuration.
     pub fn new(config: &Config) -> Result<Floe, SolverError> {
-        let PaperProblem { problem, probe } = paper_problem(config);
-        let thickness = thickness_field(config);
+        let PaperProblem {
+            problem,
+            probe,
+            field: thickness,
+        } = paper_problem(config)?;
         let options = SolverOptions {
             elasticity: config.solver.elasticity_solver,
             phase: config.solver.phase_solver,
@@ -215,16 +480,38 @@ impl Floe {
         };
         let solver = Staggered::new(problem, options)?;
         let mut setup_warnings = Vec::new();
-        let h = solver.mesh().cell_size();
         let material = solver.material();
-        if h > material.length_scale {
-            setup_warnings.push(format!(
-                "cell size {h} m exceeds the phase-field length scale {} m: the crack band is \
-                 under-resolved and a crack costs more than G per metre (about 1.23 G at 5 m cells, \
-                 MODEL.md); refine mesh.nx and mesh.ny for converged crack energies",
-                material.length_scale
-            ));
+        let l = material.length_scale;
+        if config.mesh.kind == MeshKind::Structured {
+            let h = solver.mesh().cell_size();
+            if h > l {
+                setup_warnings.push(format!(
+                    "cell size {h} m exceeds the phase-field length scale {l} m: the crack band is \
+                     under-resolved and a crack costs more than G per metre (about 1.23 G at 5 m cells, \
+                     MODEL.md); refine mesh.nx and mesh.ny for converged crack energies"
+                ));
+            }
+        } else {
+            // Where the crack can run: the thin-ice bands, or the whole floe without them.
+            let h = band_cell_size(solver.mesh(), &thickness)
+                .unwrap_or_else(|| solver.mesh().cell_size());
+            if h > l {
+                let cost = discrete_crack_cost(h, l, config.solver.phase_mass);
+                let hint = match config.mesh.kind {
+                    MeshKind::Gmsh => "mesh the file finer where the crack runs".to_string(),
+                    _ => format!(
+                        "lower mesh.fine_cell_size (now {} m) towards ℓ",
+                        config.fine_cell_size()
+                    ),
+                };
+                setup_warnings.push(format!(
+                    "cells of {h:.3} m where the crack can run exceed the phase-field length scale {l} m: \
+                     the crack band is under-resolved and a crack costs about {cost:.2} G per metre there \
+                     instead of G (MODEL.md); {hint} for converged crack energies"
+                ));
+            }
         }
+        setup_warnings.extend(resolution_warnings(solver.mesh(), &thickness, config));
         if solver.elements().floor_active {
             setup_warnings.push(format!(
                 "the thickness floor thickness.floor = {} m was active: some thin-ice segment is \
@@ -325,9 +612,11 @@ impl Floe {
                 ));
             }
         }
+        let factor_run = !c.loads.is_empty();
         Ok(RunReport {
             fractured,
-            critical_load,
+            critical_load: if factor_run { None } else { critical_load },
+            critical_load_factor: if factor_run { critical_load } else { None },
             intact_reaction,
             steps,
             warnings,
@@ -345,6 +634,8 @@ impl Floe {
             nodes: mesh.node_count(),
             triangles: mesh.triangles().len(),
             cell_size: mesh.cell_size(),
+            quality: mesh.quality(),
+            reoriented: mesh.reoriented(),
         }
     }
 
@@ -352,6 +643,99 @@ impl Floe {
     pub fn thickness_info(&self) -> ThicknessInfo {
         thickness_info(self.solver.elements(), &self.thickness)
     }
+}
+
+/// The largest cell (side of a triangle's bounding box, m) within the thin-ice bands (|d| ≤
+/// d_m of a segment), or `None` without segments.
+pub fn band_cell_size(mesh: &Mesh, field: &ThicknessField) -> Option<f64> {
+    if field.segments.is_empty() {
+        return None;
+    }
+    let mut cell: f64 = 0.0;
+    for t in mesh.triangles() {
+        let p = t.map(|n| mesh.nodes()[n]);
+        let c = [
+            (p[0][0] + p[1][0] + p[2][0]) / 3.0,
+            (p[0][1] + p[1][1] + p[2][1]) / 3.0,
+        ];
+        if field
+            .segments
+            .iter()
+            .any(|s| s.distance(c) <= field.mollifier_width)
+        {
+            let size = (0..3).fold(0.0f64, |h, i| {
+                let (a, b) = (p[i], p[(i + 1) % 3]);
+                h.max((a[0] - b[0]).abs()).max((a[1] - b[1]).abs())
+            });
+            cell = cell.max(size);
+        }
+    }
+    (cell > 0.0).then_some(cell)
+}
+
+/// The discrete cost of a straight crack per metre, in units of G, on P1 elements of size
+/// `h` (MODEL.md, Reference values): away from the crack d = 1 − s solves the three-point
+/// recurrence a(d_{k−1} + d_{k+1}) + b d_k = 0 of the 1D energy, so d_k = r^k and the cost is
+/// b + 2ar; 1.233 at 5 m cells with ℓ = 1 m and the consistent mass, 1.601 lumped.
+pub fn discrete_crack_cost(h: f64, l: f64, mass: crate::problem::PhaseMass) -> f64 {
+    let (a, b) = match mass {
+        crate::problem::PhaseMass::Consistent => {
+            (-l / h + h / (24.0 * l), 2.0 * l / h + h / (6.0 * l))
+        }
+        crate::problem::PhaseMass::Lumped => (-l / h, 2.0 * l / h + h / (4.0 * l)),
+    };
+    let q = -b / a;
+    let r = if q > 0.0 {
+        (q - (q * q - 4.0).sqrt()) / 2.0
+    } else {
+        (q + (q * q - 4.0).sqrt()) / 2.0
+    };
+    b + 2.0 * a * r
+}
+
+/// The resolution guard: a warning for every thin-ice segment whose band is not resolved by
+/// at least two cells across its full-depth core (width 2 d_m) on `mesh`, with the numbers
+/// and what to set. The cell size there is the largest side of the bounding box of a
+/// triangle whose centroid lies in the core.
+pub fn resolution_warnings(mesh: &Mesh, field: &ThicknessField, config: &Config) -> Vec<String> {
+    let dm = field.mollifier_width;
+    let mut warnings = Vec::new();
+    for (k, seg) in field.segments.iter().enumerate() {
+        let mut cell: f64 = 0.0;
+        let mut touched = false;
+        for t in mesh.triangles() {
+            let p = t.map(|n| mesh.nodes()[n]);
+            let c = [
+                (p[0][0] + p[1][0] + p[2][0]) / 3.0,
+                (p[0][1] + p[1][1] + p[2][1]) / 3.0,
+            ];
+            let size = (0..3).fold(0.0f64, |h, i| {
+                let (a, b) = (p[i], p[(i + 1) % 3]);
+                h.max((a[0] - b[0]).abs()).max((a[1] - b[1]).abs())
+            });
+            if seg.distance(c) <= dm.max(0.5 * size) {
+                touched = true;
+                cell = cell.max(size);
+            }
+        }
+        if touched && cell > dm {
+            let hint = match config.mesh.kind {
+                MeshKind::Structured => format!(
+                    "set mesh.kind = \"delaunay\" (cells of mesh.fine_cell_size = {} m there by default) or refine mesh.nx and mesh.ny to cells of at most {dm} m",
+                    0.5 * dm
+                ),
+                MeshKind::Gmsh => {
+                    format!("mesh the file with cells of at most {dm} m along the thin ice")
+                }
+                MeshKind::Delaunay => format!("set mesh.fine_cell_size to at most {dm} m"),
+            };
+            warnings.push(format!(
+                "thin-ice segment {k} is under-resolved: its full-depth band is {} m wide but the cells there are {cell} m, fewer than two across, so the thin ice may be invisible to the critical load; {hint}",
+                2.0 * dm
+            ));
+        }
+    }
+    warnings
 }
 
 /// The thickness figures of a run with these elements and field.
@@ -371,10 +755,11 @@ pub fn thickness_info(el: &Elements, field: &ThicknessField) -> ThicknessInfo {
 }
 
 /// Describes a step in one line for progress output.
-pub fn describe_step(index: usize, kind: LoadingKind, s: &StepRecord) -> String {
+pub fn describe_step(index: usize, config: &Config, s: &StepRecord) -> String {
     let load = match s.load {
+        Some(l) if !config.loads.is_empty() => format!("load factor {l}"),
         Some(l) => format!("L = {:.1} kN/m", l / 1e3),
-        None => format!("{kind:?}").to_lowercase(),
+        None => format!("{:?}", config.loading.kind).to_lowercase(),
     };
     format!(
         "step {index}: {load}, {} iterations{}, min s = {:.3e}, max |u| = {:.3e} m, reaction = {:.4e} N{} ({:.2} s)",
@@ -386,4 +771,20 @@ pub fn describe_step(index: usize, kind: LoadingKind, s: &StepRecord) -> String 
         if s.fractured { ", FRACTURED" } else { "" },
         s.seconds
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::problem::PhaseMass;
+
+    #[test]
+    fn discrete_crack_costs_are_the_model_values() {
+        // MODEL.md: 1.233 G, 1.063 G, 1.010 G at 5, 2.5, 1 m cells (consistent), 1.601 G at
+        // 5 m lumped; quoted to four digits.
+        for (h, cost) in [(5.0, 1.233), (2.5, 1.063), (1.0, 1.010)] {
+            assert!((discrete_crack_cost(h, 1.0, PhaseMass::Consistent) - cost).abs() < 5e-4);
+        }
+        assert!((discrete_crack_cost(5.0, 1.0, PhaseMass::Lumped) - 1.601).abs() < 5e-4);
+    }
 }

@@ -182,6 +182,38 @@ fn bounding_box(mesh: &Mesh) -> ([f64; 2], [f64; 2]) {
     (lo, [hi[0] - lo[0], hi[1] - lo[1]])
 }
 
+/// The part of the segment a–b inside the box `origin` + `size` (Liang–Barsky), if any.
+fn clip_segment(
+    a: [f64; 2],
+    b: [f64; 2],
+    origin: [f64; 2],
+    size: [f64; 2],
+) -> Option<([f64; 2], [f64; 2])> {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for c in 0..2 {
+        let (lo, hi) = (origin[c], origin[c] + size[c]);
+        if d[c] == 0.0 {
+            if a[c] < lo || a[c] > hi {
+                return None;
+            }
+            continue;
+        }
+        let (mut u, mut v) = ((lo - a[c]) / d[c], (hi - a[c]) / d[c]);
+        if u > v {
+            std::mem::swap(&mut u, &mut v);
+        }
+        t0 = t0.max(u);
+        t1 = t1.min(v);
+    }
+    (t0 <= t1).then(|| {
+        (
+            [a[0] + t0 * d[0], a[1] + t0 * d[1]],
+            [a[0] + t1 * d[0], a[1] + t1 * d[1]],
+        )
+    })
+}
+
 /// The colour of thickness `h` on a floe of intact thickness `intact`: thinner ice brighter,
 /// as in the paper's figures (the reversed sequential map, h = 0 bright yellow, h = intact
 /// dark).
@@ -221,6 +253,40 @@ pub struct FloePicture {
     /// Whether the fields are those of a traction step whose iterations `solver.early_stop`
     /// ended as soon as the fracture test held (the crack is then still opening).
     pub early_stop: bool,
+    /// The thin-ice segments (drawn over the phase field), m.
+    pub segments: Vec<[[f64; 2]; 2]>,
+    /// The loads as arrows: (point, force direction × relative magnitude in (0, 1]), m.
+    pub loads: Vec<([f64; 2], [f64; 2])>,
+}
+
+/// The arrows of the loads of `f` (nodal forces, N per dof): at most one per
+/// `spacing` m along the boundary, in the direction of the node's force, with lengths
+/// relative to the largest.
+pub fn load_arrows(mesh: &Mesh, f: &[f64], spacing: f64) -> Vec<([f64; 2], [f64; 2])> {
+    let norm = |k: usize| f[2 * k].hypot(f[2 * k + 1]);
+    let largest = (0..mesh.node_count()).map(norm).fold(0.0, f64::max);
+    if largest <= 0.0 {
+        return Vec::new();
+    }
+    let mut arrows: Vec<([f64; 2], [f64; 2])> = Vec::new();
+    for ring in &mesh.topology().boundary_loops {
+        for &k in ring {
+            let n = norm(k);
+            if n <= 1e-9 * largest {
+                continue;
+            }
+            let x = mesh.nodes()[k];
+            if arrows
+                .iter()
+                .any(|(p, _)| (p[0] - x[0]).hypot(p[1] - x[1]) < spacing)
+            {
+                continue;
+            }
+            arrows.push((x, [f[2 * k] / largest, f[2 * k + 1] / largest]));
+        }
+    }
+    // Interior nodal forces (rare) get arrows too.
+    arrows
 }
 
 impl FloePicture {
@@ -243,6 +309,21 @@ impl FloePicture {
                 .steps
                 .last()
                 .is_some_and(|s| s.load.is_some() && s.fractured && !s.converged),
+            segments: floe
+                .thickness()
+                .segments
+                .iter()
+                .map(|s| [s.a, s.b])
+                .collect(),
+            loads: {
+                let (_, size) = bounding_box(solver.mesh());
+                let f = solver.problem().nodal_loads().unwrap_or_default();
+                if f.is_empty() {
+                    Vec::new()
+                } else {
+                    load_arrows(solver.mesh(), &f, size[0].max(size[1]) / 24.0)
+                }
+            },
         }
     }
 }
@@ -251,6 +332,18 @@ impl FloePicture {
 /// paper's D̄, written out: the text renderer cannot place a combining macron), "traction
 /// ramp, L = 60 kN/m" (`traction` is the last traction of a ramp, N/m, if any).
 pub fn loading_label(config: &Config, traction: Option<f64>) -> String {
+    if !config.loads.is_empty() {
+        let n = config.loads.len();
+        let what = if n == 1 {
+            "1 load".to_string()
+        } else {
+            format!("{n} loads")
+        };
+        return match traction {
+            Some(factor) => format!("{what} \u{d7} {}", significant(factor)),
+            None => what,
+        };
+    }
     let d = config.loading.displacement.unwrap_or(0.0);
     match config.loading.kind {
         LoadingKind::Tension => format!("tension, D = {}", length_words(d)),
@@ -271,12 +364,16 @@ pub fn thickness_label(config: &Config) -> String {
         ThicknessKind::Line => format!("one line of h = {} m", significant(t.height)),
         ThicknessKind::Dfn => format!("random network, seed {}", t.seed),
         ThicknessKind::Segments => format!("{} segments", t.segments.len()),
+        ThicknessKind::Grid => "gridded".to_string(),
     }
 }
 
 /// The result of a run in words.
 pub fn outcome_label(report: &RunReport) -> String {
-    outcome_words(report.critical_load, report.fractured)
+    match report.critical_load_factor {
+        Some(factor) => format!("critical load factor {}", significant(factor)),
+        None => outcome_words(report.critical_load, report.fractured),
+    }
 }
 
 /// "critical load 60 kN/m" (`critical_load` in N/m), "fractured" or "not fractured".
@@ -451,17 +548,49 @@ fn draw_floe_panel(
                 .map_err(draw_failure)?;
         }
         lines.push(arrows.legend());
+        // The thin-ice segments, clipped to the picture.
+        let blue = RGBColor(30, 90, 200).mix(0.8).stroke_width(1);
+        for seg in &picture.segments {
+            if let Some((a, b)) = clip_segment(seg[0], seg[1], origin, size) {
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(a[0], a[1]), (b[0], b[1])],
+                        blue,
+                    )))
+                    .map_err(draw_failure)?;
+            }
+        }
+        // The loads: red arrows from their points, a tenth of the floe long at most.
+        let red = RGBColor(200, 20, 20).stroke_width(2);
+        let reach = 0.1 * size[0].max(size[1]);
+        for (base, dir) in &picture.loads {
+            let tip = [base[0] + reach * dir[0], base[1] + reach * dir[1]];
+            chart
+                .draw_series(
+                    arrow_strokes(*base, tip)
+                        .into_iter()
+                        .map(|p| PathElement::new(p, red)),
+                )
+                .map_err(draw_failure)?;
+        }
     }
-    // A thin frame makes the floe's outline visible on white.
-    chart
-        .draw_series(std::iter::once(Rectangle::new(
-            [
-                (origin[0], origin[1]),
-                (origin[0] + size[0], origin[1] + size[1]),
-            ],
-            BLACK.mix(0.6).stroke_width(1),
-        )))
-        .map_err(draw_failure)?;
+    // The floe's outline (and holes) in black.
+    let outline = BLACK.mix(0.7).stroke_width(1);
+    for ring in &picture.mesh.topology().boundary_loops {
+        let mut path: Vec<(f64, f64)> = ring
+            .iter()
+            .map(|&k| {
+                let x = picture.mesh.nodes()[k];
+                (x[0], x[1])
+            })
+            .collect();
+        if let Some(&first) = path.first() {
+            path.push(first);
+        }
+        chart
+            .draw_series(std::iter::once(PathElement::new(path, outline)))
+            .map_err(draw_failure)?;
+    }
     let style = TextStyle::from((FONT_FAMILY, fonts.caption).into_font())
         .pos(Pos::new(HPos::Center, VPos::Top));
     let centre = columns.start - area.get_base_pixel().0 + columns.len() as i32 / 2;
@@ -1049,6 +1178,8 @@ mod tests {
             thickness_model: String::new(),
             outcome: String::new(),
             early_stop: false,
+            segments: Vec::new(),
+            loads: Vec::new(),
         };
         let raster = Raster::of_mesh(&picture.mesh, 160, 160);
         let arrows = displacement_arrows(&raster, &picture, [100.0, 100.0]);

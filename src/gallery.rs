@@ -174,6 +174,7 @@ pub fn check_config(base: &Config) -> Result<(), GalleryError> {
             ThicknessKind::Line => "line",
             ThicknessKind::Segments => "segments",
             ThicknessKind::Dfn => "dfn",
+            ThicknessKind::Grid => "grid",
         };
         return Err(GalleryError::NotRandom(kind.to_string()));
     }

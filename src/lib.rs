@@ -53,6 +53,7 @@ pub mod fields;
 pub mod figures;
 pub mod gallery;
 pub mod geometry;
+pub mod grid;
 pub mod linalg;
 pub mod material;
 pub mod mesh;

@@ -231,6 +231,12 @@ pub enum ProblemError {
     ThicknessLength { got: usize, nodes: usize },
     #[error("the thickness at node {node} is {value} m; it must be positive and finite")]
     BadThickness { node: usize, value: f64 },
+    #[error("the mesh could not be made: {0}")]
+    Mesh(String),
+    #[error(
+        "the thickness grid has no value at the floe's node {at:?} (outside the grid or next to NODATA)"
+    )]
+    ThicknessOutside { at: [f64; 2] },
     #[error("{what} is not finite")]
     NotFinite { what: String },
     #[error(

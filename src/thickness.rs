@@ -111,6 +111,10 @@ impl Segment {
 /// The thickness field of one floe.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ThicknessField {
+    /// A gridded thickness that replaces h0 (and the segments), m; `None` for the paper's
+    /// field. Points outside it have no thickness: the floe must lie inside the grid.
+    #[serde(skip)]
+    pub grid: Option<std::sync::Arc<crate::grid::Grid>>,
     /// h0, m.
     pub intact: f64,
     /// h_min, m.
@@ -126,6 +130,7 @@ impl ThicknessField {
     /// A floe of uniform thickness `h0`.
     pub fn uniform(h0: f64) -> ThicknessField {
         ThicknessField {
+            grid: None,
             intact: h0,
             floor: DEFAULT_FLOOR.min(h0),
             mollifier_width: PAPER_MOLLIFIER_WIDTH,
@@ -136,6 +141,9 @@ impl ThicknessField {
 
     /// The thickness before the floor: min over segments of h_i(x) (h0 with none), m.
     pub fn unfloored(&self, x: [f64; 2]) -> f64 {
+        if let Some(grid) = &self.grid {
+            return grid.at(x).unwrap_or(f64::NAN);
+        }
         let mut h = self.intact;
         for s in &self.segments {
             let xi = (s.distance(x) - self.mollifier_width).max(0.0);
@@ -194,13 +202,32 @@ impl Network {
     /// θ, b, H, uniformly in their ranges, from `ChaCha8Rng::seed_from_u64(seed)` on stream
     /// `sample`.
     pub fn segments(&self, seed: u64, sample: u64) -> Vec<Segment> {
+        self.segments_in(seed, sample, |_| true)
+    }
+
+    /// Like [`Network::segments`], with centres uniform in the region where `inside` holds
+    /// (within the ranges): a centre outside is redrawn (c_x, c_y again), so a region that
+    /// fills the ranges gives the same segments as [`Network::segments`]. After 10 000
+    /// rejections in a row the last centre is kept (a region far smaller than its ranges).
+    pub fn segments_in(
+        &self,
+        seed: u64,
+        sample: u64,
+        inside: impl Fn([f64; 2]) -> bool,
+    ) -> Vec<Segment> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(sample);
         let mut uniform = |range: [f64; 2]| range[0] + (range[1] - range[0]) * rng.random::<f64>();
         (0..self.count)
             .map(|_| {
-                let cx = uniform(self.x_range);
-                let cy = uniform(self.y_range);
+                let mut cx = uniform(self.x_range);
+                let mut cy = uniform(self.y_range);
+                let mut tries = 0;
+                while !inside([cx, cy]) && tries < 10_000 {
+                    cx = uniform(self.x_range);
+                    cy = uniform(self.y_range);
+                    tries += 1;
+                }
                 let angle = uniform(self.angle_range);
                 let length = uniform(self.length_range);
                 let height = uniform(self.height_range);
@@ -217,6 +244,7 @@ mod tests {
     #[test]
     fn mollifier_profile() {
         let field = ThicknessField {
+            grid: None,
             intact: 1.0,
             floor: 1e-3,
             mollifier_width: 5.0,
@@ -235,6 +263,7 @@ mod tests {
     #[test]
     fn floor_and_minimum_over_segments() {
         let field = ThicknessField {
+            grid: None,
             intact: 1.0,
             floor: 1e-3,
             mollifier_width: 5.0,

@@ -4,6 +4,8 @@
 //! identically, every other number to 1e-9 relative. Exempt are the wall-clock `seconds`, the
 //! `timings` table, and the traction ramp's `reaction`, which the old build reported as
 //! load × edge length and the new one measures; it is checked against that product instead.
+//! Keys and warnings the new build adds (mesh quality figures, the resolution guard) are
+//! allowed; none may disappear.
 //!
 //! To regenerate after an intended, explained numerical change:
 //! `FLOECRACK_BLESS=1 cargo test --release --test golden` (and say why in the commit).
@@ -126,9 +128,25 @@ fn compare(path: &str, old: &Value, new: &Value, errors: &mut Vec<String>) {
                     continue;
                 }
                 let p = format!("{path}.{k}");
+                if k == "warnings" {
+                    // New checks may add warnings (the resolution guard); none may vanish.
+                    let new: Vec<&Value> = b
+                        .get(k)
+                        .and_then(Value::as_array)
+                        .map(|v| v.iter().collect())
+                        .unwrap_or_default();
+                    for w in a.get(k).and_then(Value::as_array).into_iter().flatten() {
+                        if !new.contains(&w) {
+                            errors.push(format!("{p}: warning {w} is gone"));
+                        }
+                    }
+                    continue;
+                }
                 match (a.get(k), b.get(k)) {
                     (Some(x), Some(y)) => compare(&p, x, y, errors),
-                    _ => errors.push(format!("{p}: present in only one of old and new")),
+                    // A key the new build adds (new mesh figures) is not a change.
+                    (None, Some(_)) => {}
+                    _ => errors.push(format!("{p}: missing in the new summary")),
                 }
             }
         }

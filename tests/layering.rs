@@ -5,8 +5,9 @@
 use std::path::{Path, PathBuf};
 
 /// The numeric modules, as files or folders under `src/`.
-const NUMERICS: [&str; 11] = [
+const NUMERICS: [&str; 12] = [
     "geometry.rs",
+    "grid.rs",
     "mesh",
     "thickness.rs",
     "material.rs",

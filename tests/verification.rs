@@ -506,7 +506,7 @@ fn line_floe(kind: LoadingKind, options: SolverOptions) -> Staggered {
     c.loading.kind = kind;
     c.loading.displacement = Some(4e-3);
     c.resolve();
-    let paper = paper_problem(&c);
+    let paper = paper_problem(&c).expect("the paper's problem");
     let mut solver = Staggered::new(paper.problem, options).expect("set-up");
     if kind == LoadingKind::TractionRamp {
         // The paper's traction problem carries the unit traction: the factor is L in N/m.

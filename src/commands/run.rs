@@ -72,7 +72,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     };
     let run = run_recorded(&mut floe, &args.out, options, |index, step| {
         if !args.quiet {
-            eprintln!("{}", describe_step(index, kind, step));
+            eprintln!("{}", describe_step(index, &config, step));
         }
     })
     .map_err(|e| Failure::Run(e.to_string()))?;
@@ -80,9 +80,12 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
-    let verdict = outcome_words_with(report.critical_load, report.fractured, |kn| {
-        format!("{kn:.1}")
-    });
+    let verdict = match report.critical_load_factor {
+        Some(factor) => format!("critical load factor {factor}"),
+        None => outcome_words_with(report.critical_load, report.fractured, |kn| {
+            format!("{kn:.1}")
+        }),
+    };
     println!(
         "{verdict} ({} load steps, {} iterations, {:.1} s); results in {}",
         report.steps.len(),

@@ -85,6 +85,17 @@ pub struct Topology {
     pub boundary_loops: Vec<Vec<usize>>,
 }
 
+/// A mesh's quality figures, as `summary.json` reports them.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct MeshQuality {
+    /// The shortest longest-edge of any triangle, m.
+    pub smallest_cell: f64,
+    /// The longest edge of any triangle, m.
+    pub largest_cell: f64,
+    /// The smallest angle of any triangle, degrees.
+    pub smallest_angle: f64,
+}
+
 /// A validated P1 triangulation of a floe.
 #[derive(Debug, Clone)]
 pub struct Mesh {
@@ -215,6 +226,78 @@ impl Mesh {
             topology,
             reoriented,
         })
+    }
+
+    /// Adds a named patch of boundary edges (refused like the patches of [`Mesh::new`]).
+    pub fn add_patch(&mut self, patch: Patch) -> Result<(), MeshError> {
+        if patch.name.is_empty() {
+            return Err(MeshError::UnnamedPatch);
+        }
+        if self.patch(&patch.name).is_some() {
+            return Err(MeshError::DuplicatePatch(patch.name));
+        }
+        let boundary: std::collections::HashSet<[usize; 2]> = self
+            .topology
+            .boundary_loops
+            .iter()
+            .flat_map(|ring| {
+                (0..ring.len()).map(|k| sorted_edge(ring[k], ring[(k + 1) % ring.len()]))
+            })
+            .collect();
+        if let Some(&edge) = patch
+            .edges
+            .iter()
+            .find(|e| !boundary.contains(&sorted_edge(e[0], e[1])))
+        {
+            return Err(MeshError::NotBoundary {
+                patch: patch.name,
+                edge,
+            });
+        }
+        self.patches.push(patch);
+        Ok(())
+    }
+
+    /// Whether the point `x` lies inside the floe (by the crossing number of its boundary
+    /// loops, so holes are outside).
+    pub fn contains(&self, x: [f64; 2]) -> bool {
+        let mut inside = false;
+        for ring in &self.topology.boundary_loops {
+            for k in 0..ring.len() {
+                let (p, q) = (self.nodes[ring[k]], self.nodes[ring[(k + 1) % ring.len()]]);
+                if (p[1] > x[1]) != (q[1] > x[1]) {
+                    let t = (x[1] - p[1]) / (q[1] - p[1]);
+                    if x[0] < p[0] + t * (q[0] - p[0]) {
+                        inside = !inside;
+                    }
+                }
+            }
+        }
+        inside
+    }
+
+    /// The quality figures of the mesh: the shortest and longest triangle edges (m) and the
+    /// smallest angle (degrees).
+    pub fn quality(&self) -> MeshQuality {
+        let mut q = MeshQuality {
+            smallest_cell: f64::INFINITY,
+            largest_cell: 0.0,
+            smallest_angle: 180.0,
+        };
+        for t in &self.triangles {
+            let p = t.map(|n| self.nodes[n]);
+            let len = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+            let e = [len(p[1], p[2]), len(p[2], p[0]), len(p[0], p[1])];
+            let longest = e[0].max(e[1]).max(e[2]);
+            q.smallest_cell = q.smallest_cell.min(longest);
+            q.largest_cell = q.largest_cell.max(longest);
+            for k in 0..3 {
+                let (a, b, c) = (e[k], e[(k + 1) % 3], e[(k + 2) % 3]);
+                let cos = ((b * b + c * c - a * a) / (2.0 * b * c)).clamp(-1.0, 1.0);
+                q.smallest_angle = q.smallest_angle.min(cos.acos().to_degrees());
+            }
+        }
+        q
     }
 
     /// Node coordinates, m.
