@@ -632,8 +632,9 @@ impl Config {
             .unwrap_or_default();
         config.resolve_files(&base).map_err(|e| source.locate(e))?;
         config.resolve();
-        config.validate().map_err(|e| source.locate(e))?;
+        // The floe first: a bad polygon would otherwise show up as a strange default.
         config.validate_floe().map_err(|e| source.locate(e))?;
+        config.validate().map_err(|e| source.locate(e))?;
         Ok(config)
     }
 

@@ -268,24 +268,27 @@ pub fn load_arrows(mesh: &Mesh, f: &[f64], spacing: f64) -> Vec<([f64; 2], [f64;
     if largest <= 0.0 {
         return Vec::new();
     }
+    // The strongest first, so that a spread point force is drawn at its peak.
+    let mut candidates: Vec<usize> = mesh
+        .topology()
+        .boundary_loops
+        .iter()
+        .flatten()
+        .copied()
+        .filter(|&k| norm(k) > 1e-9 * largest)
+        .collect();
+    candidates.sort_by(|&a, &b| norm(b).total_cmp(&norm(a)).then(a.cmp(&b)));
     let mut arrows: Vec<([f64; 2], [f64; 2])> = Vec::new();
-    for ring in &mesh.topology().boundary_loops {
-        for &k in ring {
-            let n = norm(k);
-            if n <= 1e-9 * largest {
-                continue;
-            }
-            let x = mesh.nodes()[k];
-            if arrows
-                .iter()
-                .any(|(p, _)| (p[0] - x[0]).hypot(p[1] - x[1]) < spacing)
-            {
-                continue;
-            }
-            arrows.push((x, [f[2 * k] / largest, f[2 * k + 1] / largest]));
+    for k in candidates {
+        let x = mesh.nodes()[k];
+        if arrows
+            .iter()
+            .any(|(p, _)| (p[0] - x[0]).hypot(p[1] - x[1]) < spacing)
+        {
+            continue;
         }
+        arrows.push((x, [f[2 * k] / largest, f[2 * k + 1] / largest]));
     }
-    // Interior nodal forces (rare) get arrows too.
     arrows
 }
 

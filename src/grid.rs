@@ -60,16 +60,19 @@ impl Grid {
         };
         let [i, j] = cell;
         let [fx, fy] = frac;
-        let v00 = value(i, j)?;
-        let v10 = value(i + 1, j)?;
-        let v01 = value(i, j + 1)?;
-        let v11 = value(i + 1, j + 1)?;
-        Some(
-            (1.0 - fx) * (1.0 - fy) * v00
-                + fx * (1.0 - fy) * v10
-                + (1.0 - fx) * fy * v01
-                + fx * fy * v11,
-        )
+        // A corner of zero weight may be NODATA (a point on a node or an edge of the grid).
+        let mut total = 0.0;
+        for (di, dj, w) in [
+            (0, 0, (1.0 - fx) * (1.0 - fy)),
+            (1, 0, fx * (1.0 - fy)),
+            (0, 1, (1.0 - fx) * fy),
+            (1, 1, fx * fy),
+        ] {
+            if w > 0.0 {
+                total += w * value(i + di, j + dj)?;
+            }
+        }
+        Some(total)
     }
 
     /// Reads a grid file: an ESRI ASCII raster when its first word is `ncols`, else a CSV.

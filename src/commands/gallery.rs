@@ -80,9 +80,15 @@ pub fn run(args: GalleryArgs) -> Result<(), Failure> {
         bar.tick();
         bar
     };
+    let warnings: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
     let summary = run_gallery(&config, &args.out, &options, |seed, result| {
         let what = match result {
-            Ok(run) => outcome_words(run.report.critical_load, run.report.fractured),
+            Ok(run) => {
+                if let Ok(mut w) = warnings.lock() {
+                    w.extend(run.report.warnings.iter().cloned());
+                }
+                outcome_words(run.report.critical_load, run.report.fractured)
+            }
             Err(_) => "failed".to_string(),
         };
         bar.set_message(format!("(seed {seed}: {what})"));
@@ -90,6 +96,7 @@ pub fn run(args: GalleryArgs) -> Result<(), Failure> {
     })
     .inspect_err(|_| bar.abandon())?;
     bar.finish_and_clear();
+    super::print_warning_counts(&warnings.into_inner().unwrap_or_default());
     for floe in &summary.floes {
         println!(
             "seed {}: {} (min s = {:.3}, {} iterations, {:.1} s) in {}",

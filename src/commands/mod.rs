@@ -62,3 +62,18 @@ impl<E: Classify> From<E> for Failure {
         }
     }
 }
+
+/// Prints each distinct warning of a batch of floes once, with how many floes gave it.
+pub fn print_warning_counts<'a>(warnings: impl IntoIterator<Item = &'a String>) {
+    let mut counts: std::collections::BTreeMap<&str, usize> = std::collections::BTreeMap::new();
+    for w in warnings {
+        *counts.entry(w.as_str()).or_default() += 1;
+    }
+    for (text, count) in counts {
+        if count == 1 {
+            eprintln!("warning (1 floe): {text}");
+        } else {
+            eprintln!("warning ({count} floes): {text}");
+        }
+    }
+}

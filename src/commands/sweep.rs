@@ -92,6 +92,7 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
         }
     };
     let points = sweep::line_height(&base, &heights, jobs, &on_point)?;
+    super::print_warning_counts(points.iter().flat_map(|p| &p.warnings));
     let csv = args.out.join("sweep.csv");
     output::write_atomic(&csv, sweep::sweep_csv(&points).as_bytes())
         .map_err(|e| Failure::Run(e.to_string()))?;

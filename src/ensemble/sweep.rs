@@ -90,6 +90,8 @@ pub struct SweepPoint {
     pub iterations: usize,
     /// Wall time, s.
     pub seconds: f64,
+    /// The run's warnings (the resolution guard, an unbroken ramp).
+    pub warnings: Vec<String>,
 }
 
 /// Runs one floe per height, `jobs` at a time (each single-threaded); `on_point` sees each
@@ -131,6 +133,7 @@ pub fn line_height(
                         min_thickness: report.thickness.min,
                         iterations: report.steps.iter().map(|s| s.iterations).sum(),
                         seconds: report.seconds,
+                        warnings: report.warnings.clone(),
                     })
                     .map_err(|e| format!("height {height} m: {e}"))?;
                 let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
