@@ -393,3 +393,54 @@ fn a_gmsh_floe_runs_like_the_same_mesh_given_in_code() {
     assert_eq!(ramp.critical_load, Some(factor));
     assert_eq!(v["mesh"]["nodes"].as_u64(), Some(n as u64));
 }
+
+#[test]
+fn a_gridded_thickness_is_interpolated_bilinearly() {
+    // h = 0.5 + 0.5·x/1000 on an 11 × 11 grid: bilinear interpolation is exact for it, the
+    // nodal P1 interpolant too, so the floe's mean thickness is 0.75 m to round-off.
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let mut text = String::from("x,y,h\n");
+    for j in 0..=10 {
+        for i in 0..=10 {
+            let (x, y) = (100.0 * i as f64, 100.0 * j as f64);
+            text.push_str(&format!("{x},{y},{}\n", 0.5 + 0.5 * x / 1000.0));
+        }
+    }
+    let file = dir.path().join("h.csv");
+    std::fs::write(&file, text).expect("the grid file");
+    let set = format!("thickness.file={:?}", file.display().to_string());
+    let v = run_json(&[
+        "--set",
+        "mesh.nx=20",
+        "--set",
+        "mesh.ny=20",
+        "--set",
+        "thickness.kind=grid",
+        "--set",
+        &set,
+        "--set",
+        "loading.kind=tension",
+    ]);
+    let mean = v["thickness"]["mean"].as_f64().expect("a mean thickness");
+    assert!((mean - 0.75).abs() < 1e-12, "{mean}");
+    assert!((v["thickness"]["min"].as_f64().expect("a minimum") - 0.5).abs() < 1e-12);
+}
+
+#[test]
+fn a_scaled_displacement_follows_the_load_factor() {
+    use floecrack::problem::{Component, Dirichlet};
+    let mesh =
+        floecrack::mesh::Mesh::rectangle(100.0, 50.0, 10, 5, floecrack::mesh::Diagonal::Right);
+    let problem = Problem::new(mesh, Thickness::uniform(1.0), Material::default())
+        .dirichlet(Dirichlet::patch("right", Component::Both, 0.0))
+        .dirichlet(Dirichlet::patch("left", Component::X, -1e-3).scaled())
+        .dirichlet(Dirichlet::patch("bottom", Component::Y, 2e-3));
+    let mut solver = Staggered::new(problem, SolverOptions::plain()).expect("set-up");
+    // Factor 0 before any load: the scaled value starts at 0, the fixed one at its value.
+    assert_eq!(solver.displacement()[2 * 55], 0.0);
+    assert_eq!(solver.displacement()[3], 2e-3);
+    solver.set_load_factor(3.0);
+    solver.solve_displacement().expect("a solve");
+    assert!((solver.displacement()[2 * 55] + 3e-3).abs() < 1e-18);
+    assert_eq!(solver.displacement()[3], 2e-3);
+}
