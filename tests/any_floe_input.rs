@@ -177,3 +177,18 @@ fn bad_meshes_and_grids_are_refused_naming_the_file() {
     );
     assert_names(&e, &["thickness.file", "h.csv", "line 4"]);
 }
+
+#[test]
+fn a_grid_that_misses_part_of_the_floe_is_refused() {
+    // The grid covers [0, 500] of the 1 km floe.
+    let e = refused(
+        &[("h.csv", "0,0,1\n500,0,1\n0,1000,1\n500,1000,1\n")],
+        &[
+            "mesh.nx=10",
+            "mesh.ny=10",
+            "thickness.kind=\"grid\"",
+            "thickness.file=\"DIR/h.csv\"",
+        ],
+    );
+    assert_names(&e, &["thickness grid has no value", "600"]);
+}

@@ -54,8 +54,14 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     let config = Config::load(args.config.as_deref(), &args.overrides)
         .map_err(|e| Failure::Input(e.to_string()))?;
     output::prepare_dir(&args.out).map_err(|e| Failure::Input(e.to_string()))?;
-    let mut floe =
-        Floe::new(&config).map_err(|e| Failure::Run(format!("setting up the floe: {e}")))?;
+    let mut floe = Floe::new(&config).map_err(|e| match e {
+        // A problem the configuration could not see (a thickness grid that misses a node of
+        // the mesh) is bad input.
+        floecrack::solver::SolverError::Problem(p) => {
+            Failure::Input(format!("setting up the floe: {p}"))
+        }
+        e => Failure::Run(format!("setting up the floe: {e}")),
+    })?;
     let info = floe.mesh_info();
     let kind = config.loading.kind;
     if !args.quiet {
