@@ -516,6 +516,9 @@ pub struct FractureConfig {
     pub min_displacement: f64,
     /// Displacement loading: fracture needs the reaction below this fraction of the intact one.
     pub residual_fraction: f64,
+    /// Traction ramp: once the critical load is found, settle the crack under displacement
+    /// control of the loaded dofs (MODEL.md, Settled cracks), and report that state.
+    pub settle: bool,
 }
 
 impl Default for FractureConfig {
@@ -526,6 +529,7 @@ impl Default for FractureConfig {
             min_phase: traction.min_phase,
             min_displacement: traction.min_displacement,
             residual_fraction: displacement.residual_fraction,
+            settle: false,
         }
     }
 }

@@ -12,7 +12,10 @@ use crate::mesh::{MeshQuality, Patch, gmsh};
 use crate::post;
 use crate::problem::ProblemError;
 use crate::problem::{Component, Dirichlet, Load, ModelOptions, Problem};
-use crate::protocols::{self, DisplacementFracture, RampOptions, TractionFracture};
+use crate::protocols::{self, DisplacementFracture, RampOptions, SettleOptions, TractionFracture};
+
+/// At most this many displacement steps settle a crack (each half a load step).
+const SETTLE_MAX_STEPS: usize = 40;
 use crate::solver::{SolverError, SolverOptions, Staggered, StopCriteria, Timings};
 use crate::thickness::{Network, Segment, Thickness, ThicknessField};
 use serde::Serialize;
@@ -82,6 +85,10 @@ pub struct RunReport {
     /// The intact floe's reaction at the prescribed displacement, N (displacement loading).
     pub intact_reaction: Option<f64>,
     pub steps: Vec<StepRecord>,
+    /// The settled crack's displacement steps (their `load` is the multiplier of the last
+    /// held state's displacement of the loaded dofs); empty when not settled.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub settle: Vec<StepRecord>,
     pub warnings: Vec<String>,
     pub seconds: f64,
     pub mesh: MeshInfo,
@@ -566,6 +573,8 @@ impl Floe {
             max_iterations: c.solver.max_iterations,
         };
         let mut warnings = self.setup_warnings.clone();
+        let mut settle_steps = Vec::new();
+        let mut ramp_timings = None;
         let (steps, critical_load, intact_reaction, fractured) = if c.loading.kind.is_displacement()
         {
             let test = DisplacementFracture {
@@ -592,7 +601,34 @@ impl Floe {
                     min_displacement: c.fracture.min_displacement,
                 },
             };
-            let ramp = protocols::traction_ramp(&mut self.solver, &self.probe, &options, on_step)?;
+            let ramp =
+                protocols::traction_ramp(&mut self.solver, &self.probe, &options, &mut on_step)?;
+            if let (Some(critical), true) = (ramp.critical_load, c.fracture.settle) {
+                let settle_options = SettleOptions {
+                    criteria,
+                    max_steps: SETTLE_MAX_STEPS,
+                    test: DisplacementFracture {
+                        min_phase: c.fracture.min_phase,
+                        residual_fraction: c.fracture.residual_fraction,
+                    },
+                };
+                let (solver, outcome) = protocols::settle(
+                    self.solver.problem(),
+                    *self.solver.options(),
+                    ramp.held.as_ref(),
+                    critical,
+                    &self.probe,
+                    &settle_options,
+                )?;
+                if !outcome.separated {
+                    warnings.push(format!(
+                        "the settled crack did not separate the floe within {SETTLE_MAX_STEPS} displacement steps; the fields are those of the last step"
+                    ));
+                }
+                settle_steps = outcome.steps;
+                ramp_timings = Some(self.solver.timings());
+                self.solver = solver;
+            }
             if ramp.critical_load.is_none() {
                 warnings.push(format!(
                     "the traction ramp reached loading.max = {} N/m without complete fracture",
@@ -619,11 +655,15 @@ impl Floe {
             critical_load_factor: if factor_run { critical_load } else { None },
             intact_reaction,
             steps,
+            settle: settle_steps,
             warnings,
             seconds: started.elapsed().as_secs_f64(),
             mesh: self.mesh_info(),
             thickness: self.thickness_info(),
-            timings: self.solver.timings(),
+            timings: match ramp_timings {
+                Some(t) => t.plus(&self.solver.timings()),
+                None => self.solver.timings(),
+            },
         })
     }
 

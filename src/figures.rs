@@ -253,6 +253,8 @@ pub struct FloePicture {
     /// Whether the fields are those of a traction step whose iterations `solver.early_stop`
     /// ended as soon as the fracture test held (the crack is then still opening).
     pub early_stop: bool,
+    /// Whether the fields are those of a settled crack (`fracture.settle`).
+    pub settled: bool,
     /// The thin-ice segments (drawn over the phase field), m.
     pub segments: Vec<[[f64; 2]; 2]>,
     /// The loads as arrows: (point, force direction × relative magnitude in (0, 1]), m.
@@ -308,10 +310,12 @@ impl FloePicture {
             loading: loading_label(config, report.steps.last().and_then(|s| s.load)),
             thickness_model: thickness_label(config),
             outcome: outcome_label(report),
-            early_stop: report
-                .steps
-                .last()
-                .is_some_and(|s| s.load.is_some() && s.fractured && !s.converged),
+            early_stop: report.settle.is_empty()
+                && report
+                    .steps
+                    .last()
+                    .is_some_and(|s| s.load.is_some() && s.fractured && !s.converged),
+            settled: !report.settle.is_empty(),
             segments: floe
                 .thickness()
                 .segments
@@ -474,7 +478,13 @@ fn draw_floe_panel(
     caption: &[String],
     fonts: Fonts,
 ) -> Result<(Range<i32>, i32), String> {
-    let (origin, size) = bounding_box(&picture.mesh);
+    let (mut origin, mut size) = bounding_box(&picture.mesh);
+    if field == Field::Phase && !picture.loads.is_empty() {
+        // Room for the load arrows, which may point out of the floe.
+        let pad = 0.1 * size[0].max(size[1]);
+        origin = [origin[0] - pad, origin[1] - pad];
+        size = [size[0] + 2.0 * pad, size[1] + 2.0 * pad];
+    }
     let (width_px, height_px) = area.dim_in_pixel();
     let line_px = fonts.caption as i32 + 6;
     let caption_lines = caption.len() + usize::from(field == Field::Phase);
@@ -787,6 +797,12 @@ pub fn write_phase_png(path: &Path, picture: &FloePicture) -> Result<(), FigureE
             format!("Phase field s: {}, {}", picture.loading, picture.outcome),
             format!("thickness: {}", picture.thickness_model),
         ];
+        if picture.settled {
+            caption.push(
+                "settled crack: the loaded dofs then held and their displacement raised until the floe separated"
+                    .to_string(),
+            );
+        }
         if picture.early_stop {
             caption.push(
                 "state when the fracture test held (early stop): the crack is still opening"
@@ -1181,6 +1197,7 @@ mod tests {
             thickness_model: String::new(),
             outcome: String::new(),
             early_stop: false,
+            settled: false,
             segments: Vec::new(),
             loads: Vec::new(),
         };

@@ -6,7 +6,8 @@
 //! ([`crate::post::elastic_force`]). Nothing here knows the configuration.
 
 use crate::post;
-use crate::solver::{Outcome, SolverError, Staggered, StopCriteria};
+use crate::problem::{Problem, State};
+use crate::solver::{Outcome, SolverError, SolverOptions, Staggered, StopCriteria};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -146,6 +147,9 @@ pub struct RampOutcome {
     pub steps: Vec<StepRecord>,
     /// The first load factor at which the floe broke.
     pub critical_load: Option<f64>,
+    /// The highest load factor known to hold below the critical one, and its state (`None`
+    /// when the first load broke the floe, or when it never broke).
+    pub held: Option<(f64, State)>,
 }
 
 /// Raises the load factor through `options`' loads until the fracture test holds (or
@@ -162,27 +166,32 @@ pub fn traction_ramp(
     let load_of = |k: usize| options.start + k as f64 * options.step;
     let mut steps = Vec::new();
     let mut critical_load = None;
+    let mut held: Option<(f64, State)> = None;
     match options.search {
         Search::Ramp => {
+            let mut held_load: Option<f64> = None;
             for k in 0..count {
+                let before = solver.state().clone();
                 let record = load_step(solver, probe, options, load_of(k))?;
                 on_step(&record, solver);
                 let broke = record.fractured;
                 steps.push(record);
                 if broke {
                     critical_load = Some(load_of(k));
+                    held = held_load.map(|l| (l, before));
                     break;
                 }
+                held_load = Some(load_of(k));
             }
         }
         Search::Bisect => {
-            // Invariant: every load up to index `held` holds (None: none tried yet, the
-            // intact state), and index `broke` breaks (count: none found yet).
-            let mut held: Option<usize> = None;
+            // Invariant: every load up to index `held_index` holds (None: none tried yet,
+            // the intact state), and index `broke` breaks (count: none found yet).
+            let mut held_index: Option<usize> = None;
             let mut broke = count;
             let mut saved = solver.state().clone();
             loop {
-                let low = held.map_or(0, |h| h + 1);
+                let low = held_index.map_or(0, |h| h + 1);
                 if low >= broke {
                     break;
                 }
@@ -193,19 +202,23 @@ pub fn traction_ramp(
                 if record.fractured {
                     broke = mid;
                 } else {
-                    held = Some(mid);
+                    held_index = Some(mid);
                     saved.clone_from(solver.state());
                 }
                 steps.push(record);
             }
             if broke < count {
                 critical_load = Some(load_of(broke));
+                if let Some(h) = held_index {
+                    held = Some((load_of(h), saved));
+                }
             }
         }
     }
     Ok(RampOutcome {
         steps,
         critical_load,
+        held,
     })
 }
 
@@ -283,4 +296,121 @@ pub fn displacement_loading(
         step: StepRecord::of(solver, None, &outcome, reaction, fractured, started),
         intact_reaction: intact,
     })
+}
+
+/// How [`settle`] continues a load-controlled run past its critical load.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SettleOptions {
+    /// Each step's iterations run to convergence (or N).
+    pub criteria: StopCriteria,
+    /// At most this many displacement steps.
+    pub max_steps: usize,
+    /// When the floe has separated: min s and the residual reaction (as for displacement
+    /// loading).
+    pub test: DisplacementFracture,
+}
+
+/// The steps of a settled crack; `load` is the multiplier of the held state's displacement
+/// of the loaded dofs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SettleOutcome {
+    pub steps: Vec<StepRecord>,
+    /// Whether the floe separated within `max_steps`.
+    pub separated: bool,
+}
+
+/// The crack a load-controlled floe actually forms (MODEL.md, Settled cracks): from `held`
+/// (the last load factor that held and its state; `None` when the first load broke the
+/// floe, and then the intact elastic state at `critical`), the dofs that carry the problem's
+/// loads are held at m times their displacement there, m raised in steps of half a load
+/// step (relative), each step converged, until the floe separates (min s below the test's
+/// and the force through the loaded dofs below its fraction of the intact floe's at the same
+/// displacement). Under displacement control the broken-off part stays held, so every step
+/// is well posed. Returns the solver of the displacement-controlled problem, holding the
+/// settled state, and the steps.
+pub fn settle(
+    problem: &Problem,
+    solver_options: SolverOptions,
+    held: Option<&(f64, State)>,
+    critical: f64,
+    probe: &[f64],
+    options: &SettleOptions,
+) -> Result<(Staggered, SettleOutcome), SolverError> {
+    let f = problem.nodal_loads()?;
+    let largest = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let loaded: Vec<usize> = (0..f.len())
+        .filter(|&d| f[d].abs() > 1e-12 * largest)
+        .collect();
+    // The reference displacement of the loaded dofs, and the multiplier's step.
+    let (reference, step) = match held {
+        Some((factor, state)) if *factor > 0.0 => (
+            state.clone(),
+            (0.5 * (critical - factor) / factor).max(1e-3),
+        ),
+        _ => {
+            let mut elastic = Staggered::new(problem.clone(), SolverOptions::plain())?;
+            elastic.set_load_factor(critical);
+            elastic.solve_displacement()?;
+            (elastic.state().clone(), 0.05)
+        }
+    };
+    let mut controlled = problem.clone();
+    controlled.support = crate::problem::Support::Held;
+    for &dof in &loaded {
+        let component = if dof % 2 == 0 {
+            crate::problem::Component::X
+        } else {
+            crate::problem::Component::Y
+        };
+        controlled = controlled.dirichlet(
+            crate::problem::Dirichlet::nodes(vec![dof / 2], component, reference.u[dof]).scaled(),
+        );
+    }
+    // A free floe was held by its pins; under displacement control the loaded dofs hold it,
+    // but the pins keep the rigid motions out when the loads are all parallel.
+    if problem.support == crate::problem::Support::Free {
+        for dof in problem.rigid_pins() {
+            if !loaded.contains(&dof) {
+                let component = if dof % 2 == 0 {
+                    crate::problem::Component::X
+                } else {
+                    crate::problem::Component::Y
+                };
+                controlled = controlled.dirichlet(crate::problem::Dirichlet::nodes(
+                    vec![dof / 2],
+                    component,
+                    reference.u[dof],
+                ));
+            }
+        }
+    }
+    let mut solver = Staggered::new(controlled, solver_options)?;
+    // The intact floe's force at the reference displacement (s = 1, the fresh state).
+    solver.set_load_factor(1.0);
+    solver.solve_displacement()?;
+    let intact = post::elastic_force(solver.discretisation(), solver.state(), probe);
+    solver.set_state(&reference);
+    let mut steps = Vec::new();
+    let mut separated = false;
+    for k in 1..=options.max_steps {
+        let started = Instant::now();
+        let m = 1.0 + k as f64 * step;
+        solver.set_load_factor(m);
+        let outcome = solver.minimise(options.criteria, |_| false)?;
+        let reaction = post::elastic_force(solver.discretisation(), solver.state(), probe);
+        separated = solver.phase_range().0 < options.test.min_phase
+            && reaction.abs() < options.test.residual_fraction * (m * intact).abs();
+        steps.push(StepRecord::of(
+            &solver,
+            Some(m),
+            &outcome,
+            reaction,
+            separated,
+            started,
+        ));
+        if separated {
+            break;
+        }
+    }
+    Ok((solver, SettleOutcome { steps, separated }))
 }

@@ -138,6 +138,29 @@ pub struct Timings {
     pub anderson_rejections: usize,
 }
 
+impl Timings {
+    /// The sum of two runs' timings.
+    pub fn plus(&self, other: &Timings) -> Timings {
+        Timings {
+            elasticity_assembly: self.elasticity_assembly + other.elasticity_assembly,
+            elasticity_factor: self.elasticity_factor + other.elasticity_factor,
+            elasticity_solve: self.elasticity_solve + other.elasticity_solve,
+            phase_assembly: self.phase_assembly + other.phase_assembly,
+            phase_solve: self.phase_solve + other.phase_solve,
+            elasticity_solves: self.elasticity_solves + other.elasticity_solves,
+            elasticity_factorizations: self.elasticity_factorizations
+                + other.elasticity_factorizations,
+            elasticity_cg_iterations: self.elasticity_cg_iterations
+                + other.elasticity_cg_iterations,
+            phase_solves: self.phase_solves + other.phase_solves,
+            phase_cg_iterations: self.phase_cg_iterations + other.phase_cg_iterations,
+            anderson_steps: self.anderson_steps + other.anderson_steps,
+            anderson_restarts: self.anderson_restarts + other.anderson_restarts,
+            anderson_rejections: self.anderson_rejections + other.anderson_rejections,
+        }
+    }
+}
+
 /// When to stop the iterations of one load step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StopCriteria {
