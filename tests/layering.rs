@@ -15,7 +15,7 @@ const NUMERICS: [&str; 12] = [
     "fem",
     "linalg.rs",
     "solver",
-    "post.rs",
+    "post",
     "protocols.rs",
     "vtu.rs",
 ];

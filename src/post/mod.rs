@@ -1,6 +1,9 @@
 //! Post-processing of a state, computed in one place for the summary, the VTU writer, the
 //! pictures and the tests: the energies (MODEL.md, eq. 3), forces on any set of nodes in any
-//! direction, and Ψ and the degraded stress per element.
+//! direction, and Ψ and the degraded stress per element; [`fragments`] finds the pieces a
+//! broken floe has split into.
+
+pub mod fragments;
 
 use crate::fem::{Discretisation, kernels, sym3, unit_stiffness};
 use crate::fem::{Elements, elasticity_dofs};
