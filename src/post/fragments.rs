@@ -28,6 +28,8 @@ pub struct FragmentOptions {
     pub min_fragment_area: f64,
     /// When given (m), the outlines and crack polylines are simplified with Douglas–Peucker
     /// within this distance, each shared chain once, so neighbours still fit without gaps.
+    /// Like any Douglas–Peucker, a tolerance beyond the fragments' size can make rings cross
+    /// or collapse; keep it to a cell or two.
     pub simplify_tolerance: Option<f64>,
 }
 
@@ -940,14 +942,13 @@ mod tests {
         assert_eq!(FragmentOptions::for_mesh(5.0, 1.0).min_fragment_area, 100.0);
     }
 
+    /// A directed ring segment, its points' coordinates as bits (compared exactly).
+    type Segment = [[u64; 2]; 2];
+
     /// The node sequences along which the rings of fragments `a` and `b` touch, as directed
     /// segments: those of `a` must be those of `b` reversed.
-    fn shared_segments(
-        f: &Fragments,
-        a: usize,
-        b: usize,
-    ) -> (Vec<[[u64; 2]; 2]>, Vec<[[u64; 2]; 2]>) {
-        let segments = |p: usize| -> Vec<[[u64; 2]; 2]> {
+    fn shared_segments(f: &Fragments, a: usize, b: usize) -> (Vec<Segment>, Vec<Segment>) {
+        let segments = |p: usize| -> Vec<Segment> {
             f.pieces[p]
                 .rings
                 .iter()
@@ -1053,5 +1054,47 @@ mod tests {
         let a = split(&s, &FragmentOptions::default());
         let b = split(&s, &FragmentOptions::default());
         assert_eq!(a, b);
+    }
+
+    #[test]
+    fn a_closed_crack_cuts_out_a_disc_and_leaves_a_hole() {
+        let (mesh, _) = floe();
+        // ℓ = 5 m, one cell: a curved crack off the grid lines needs ℓ ≳ h for its band
+        // (s < 0.5 within 2ℓ ln 2 of the circle) to be a closed chain of triangles.
+        let s = field(&mesh, |x| {
+            let d = (x[0] - 100.0).hypot(x[1] - 50.0) - 30.0;
+            1.0 - (-d.abs() / 10.0).exp()
+        });
+        for tolerance in [None, Some(2.0)] {
+            let options = FragmentOptions {
+                simplify_tolerance: tolerance,
+                ..FragmentOptions::default()
+            };
+            let f = split(&s, &options);
+            assert_eq!(f.pieces.len(), 2);
+            // The outside comes first (its lowest triangle is at the origin).
+            let (outside, disc) = (&f.pieces[0], &f.pieces[1]);
+            assert_eq!(outside.rings.len(), 2);
+            assert_eq!(disc.rings.len(), 1);
+            assert!(twice_area(&outside.rings[0]) > 0.0);
+            assert!(
+                twice_area(&outside.rings[1]) < 0.0,
+                "the hole runs clockwise"
+            );
+            assert!(twice_area(&disc.rings[0]) > 0.0);
+            // π·30² to within a ring of cells (2π·30 m × 5 m) around the circle: where in
+            // the band the interface runs is decided cell by cell.
+            let disc_area = std::f64::consts::PI * 900.0;
+            assert!((disc.area - disc_area).abs() < 2.0 * std::f64::consts::PI * 30.0 * 5.0);
+            assert!((total_area(&f) - 20_000.0).abs() <= 1e-12 * 20_000.0);
+            // One closed interface, not reaching the boundary.
+            assert_eq!(f.cracks.len(), 1);
+            let crack = &f.cracks[0];
+            assert!(!crack.spans);
+            assert_eq!(crack.ends[0], crack.ends[1]);
+            let (ab, ba) = shared_segments(&f, 0, 1);
+            assert_eq!(ab, ba);
+            assert_eq!(ab.len(), crack.points.len() - 1);
+        }
     }
 }
