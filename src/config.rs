@@ -519,6 +519,24 @@ pub struct FractureConfig {
     /// Traction ramp: once the critical load is found, settle the crack under displacement
     /// control of the loaded dofs (MODEL.md, Settled cracks), and report that state.
     pub settle: bool,
+    /// A triangle is broken when its smallest nodal s is below this (fragments).
+    pub phase_threshold: f64,
+    /// Fragments smaller than this (m²) merge into a neighbour (default: (2·max(h, 2ℓ))²).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_fragment_area: Option<f64>,
+    /// The traction ramp's test of fracture: `paper` (min s and max |u|) or `fragments` (at
+    /// least two fragments).
+    pub test: FractureTest,
+}
+
+/// Which test says that a traction-loaded floe has broken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FractureTest {
+    /// min s < `min_phase` and max |u| > `min_displacement` (paper section 3.3).
+    Paper,
+    /// At least two fragments.
+    Fragments,
 }
 
 impl Default for FractureConfig {
@@ -530,6 +548,9 @@ impl Default for FractureConfig {
             min_displacement: traction.min_displacement,
             residual_fraction: displacement.residual_fraction,
             settle: false,
+            phase_threshold: 0.5,
+            min_fragment_area: None,
+            test: FractureTest::Paper,
         }
     }
 }
@@ -871,6 +892,15 @@ impl Config {
             ));
         }
         positive("fracture.min_displacement", f.min_displacement)?;
+        if !(f.phase_threshold > 0.0 && f.phase_threshold < 1.0) {
+            return Err(ConfigError::key(
+                "fracture.phase_threshold",
+                format!("must lie in (0, 1), got {}", f.phase_threshold),
+            ));
+        }
+        if let Some(a) = f.min_fragment_area {
+            non_negative("fracture.min_fragment_area", a)?;
+        }
         if !(f.residual_fraction > 0.0 && f.residual_fraction < 1.0) {
             return Err(ConfigError::key(
                 "fracture.residual_fraction",
@@ -957,6 +987,23 @@ impl Config {
         }
         self.loads = loads;
         Ok(())
+    }
+
+    /// The fragment options of `[fracture]` for a mesh of `cell_size` (m) cells.
+    pub fn fragment_options(&self, cell_size: f64) -> crate::post::fragments::FragmentOptions {
+        let mut o = crate::post::fragments::FragmentOptions::for_mesh(
+            cell_size,
+            self.material.length_scale,
+        );
+        o.phase_threshold = self.fracture.phase_threshold;
+        // Crack interfaces follow mesh edges: a staircase on a slanted crack. Simplifying
+        // within one cell of the crack region measures them as lines (shared chains are
+        // simplified once, so the pieces still tile the floe).
+        o.simplify_tolerance = Some(self.fine_cell_size());
+        if let Some(a) = self.fracture.min_fragment_area {
+            o.min_fragment_area = a;
+        }
+        o
     }
 
     /// The cell size near thin ice and loads: `mesh.fine_cell_size`, by default d_m/2 (four

@@ -10,6 +10,7 @@ use crate::mesh::Mesh;
 use crate::mesh::{MeshOptions, RefinementZone};
 use crate::mesh::{MeshQuality, Patch, gmsh};
 use crate::post;
+use crate::post::fragments::{self, FragmentOptions, Fragments};
 use crate::problem::ProblemError;
 use crate::problem::{Component, Dirichlet, Load, ModelOptions, Problem};
 use crate::protocols::{self, DisplacementFracture, RampOptions, SettleOptions, TractionFracture};
@@ -95,6 +96,44 @@ pub struct RunReport {
     pub thickness: ThicknessInfo,
     /// Where the time went: the parts of the half-steps and counts of the linear solves.
     pub timings: Timings,
+    /// The pieces of the final state (`fragments.geojson` has their outlines).
+    pub fragments: FragmentSummary,
+}
+
+/// The fragments of a run's final state, as `summary.json` reports them.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FragmentSummary {
+    pub count: usize,
+    /// m², by fragment.
+    pub areas: Vec<f64>,
+    pub cracks: Vec<CrackSummary>,
+}
+
+/// One crack (an interface between two fragments), as reported.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CrackSummary {
+    /// m.
+    pub length: f64,
+    /// Whether it runs from boundary to boundary.
+    pub spans: bool,
+}
+
+impl FragmentSummary {
+    /// The summary of `fragments`.
+    pub fn of(fragments: &Fragments) -> FragmentSummary {
+        FragmentSummary {
+            count: fragments.pieces.len(),
+            areas: fragments.pieces.iter().map(|p| p.area).collect(),
+            cracks: fragments
+                .cracks
+                .iter()
+                .map(|c| CrackSummary {
+                    length: c.length,
+                    spans: c.spans,
+                })
+                .collect(),
+        }
+    }
 }
 
 /// The floe a configuration describes, as a problem, and the weights of the force a run
@@ -555,6 +594,24 @@ impl Floe {
         &self.config
     }
 
+    /// The fragment options of the run's mesh and `[fracture]`.
+    pub fn fragment_options(&self) -> FragmentOptions {
+        self.config
+            .fragment_options(self.solver.mesh().quality().largest_cell)
+    }
+
+    /// The fragments of the current state.
+    pub fn fragments(&self) -> Fragments {
+        let s = &self.solver;
+        fragments::fragments(
+            s.mesh(),
+            s.elements(),
+            s.phase_field(),
+            s.material().density,
+            &self.fragment_options(),
+        )
+    }
+
     /// The weights of the force reported as each step's `reaction`.
     pub fn probe(&self) -> &[f64] {
         &self.probe
@@ -599,6 +656,8 @@ impl Floe {
                 fracture: TractionFracture {
                     min_phase: c.fracture.min_phase,
                     min_displacement: c.fracture.min_displacement,
+                    fragments: (c.fracture.test == crate::config::FractureTest::Fragments)
+                        .then(|| self.fragment_options()),
                 },
             };
             let ramp =
@@ -660,6 +719,7 @@ impl Floe {
             seconds: started.elapsed().as_secs_f64(),
             mesh: self.mesh_info(),
             thickness: self.thickness_info(),
+            fragments: FragmentSummary::of(&self.fragments()),
             timings: match ramp_timings {
                 Some(t) => t.plus(&self.solver.timings()),
                 None => self.solver.timings(),

@@ -255,6 +255,9 @@ pub struct FloePicture {
     pub early_stop: bool,
     /// Whether the fields are those of a settled crack (`fracture.settle`).
     pub settled: bool,
+    /// The outline rings of each fragment, when the floe broke into two or more (drawn in
+    /// distinct colours over the phase field), m.
+    pub fragments: Vec<Vec<Vec<[f64; 2]>>>,
     /// The thin-ice segments (drawn over the phase field), m.
     pub segments: Vec<[[f64; 2]; 2]>,
     /// The loads as arrows: (point, force direction × relative magnitude in (0, 1]), m.
@@ -316,6 +319,14 @@ impl FloePicture {
                     .last()
                     .is_some_and(|s| s.load.is_some() && s.fractured && !s.converged),
             settled: !report.settle.is_empty(),
+            fragments: {
+                let pieces = floe.fragments();
+                if pieces.pieces.len() > 1 {
+                    pieces.pieces.into_iter().map(|p| p.rings).collect()
+                } else {
+                    Vec::new()
+                }
+            },
             segments: floe
                 .thickness()
                 .segments
@@ -585,6 +596,29 @@ fn draw_floe_panel(
                         .map(|p| PathElement::new(p, red)),
                 )
                 .map_err(draw_failure)?;
+        }
+    }
+    // The fragments' outlines, each in its own colour.
+    if field == Field::Phase {
+        const PALETTE: [RGBColor; 6] = [
+            RGBColor(0, 114, 178),
+            RGBColor(0, 158, 115),
+            RGBColor(213, 94, 0),
+            RGBColor(204, 121, 167),
+            RGBColor(230, 159, 0),
+            RGBColor(86, 180, 233),
+        ];
+        for (k, rings) in picture.fragments.iter().enumerate() {
+            let style = PALETTE[k % PALETTE.len()].stroke_width(2);
+            for ring in rings {
+                let mut path: Vec<(f64, f64)> = ring.iter().map(|x| (x[0], x[1])).collect();
+                if let Some(&first) = path.first() {
+                    path.push(first);
+                }
+                chart
+                    .draw_series(std::iter::once(PathElement::new(path, style)))
+                    .map_err(draw_failure)?;
+            }
         }
     }
     // The floe's outline (and holes) in black.
@@ -1198,6 +1232,7 @@ mod tests {
             outcome: String::new(),
             early_stop: false,
             settled: false,
+            fragments: Vec::new(),
             segments: Vec::new(),
             loads: Vec::new(),
         };

@@ -91,12 +91,33 @@ impl StepRecord {
 pub struct TractionFracture {
     pub min_phase: f64,
     pub min_displacement: f64,
+    /// `Some`: the floe has broken when its phase field makes at least two fragments
+    /// ([`post::fragments`]) instead (the test for free floes, which do not drift apart).
+    pub fragments: Option<post::fragments::FragmentOptions>,
 }
 
 impl TractionFracture {
     /// Whether the solver's state has broken.
     pub fn holds(&self, solver: &Staggered) -> bool {
-        solver.phase_range().0 < self.min_phase && solver.max_displacement() > self.min_displacement
+        match &self.fragments {
+            None => {
+                solver.phase_range().0 < self.min_phase
+                    && solver.max_displacement() > self.min_displacement
+            }
+            Some(options) => {
+                solver.phase_range().0 < options.phase_threshold
+                    && post::fragments::fragments(
+                        solver.mesh(),
+                        solver.elements(),
+                        solver.phase_field(),
+                        solver.material().density,
+                        options,
+                    )
+                    .pieces
+                    .len()
+                        >= 2
+            }
+        }
     }
 }
 
@@ -135,6 +156,7 @@ impl Default for RampOptions {
             fracture: TractionFracture {
                 min_phase: 1e-3,
                 min_displacement: 1.0,
+                fragments: None,
             },
         }
     }

@@ -9,6 +9,7 @@ use crate::experiment::{Floe, RunReport, StepRecord};
 use crate::fields::{COLLECTION_FILE, FieldOutput, STEPS_DIR, StepSeries};
 use crate::figures::{self, FigureError, FloePicture};
 use crate::output::{self, OutputError};
+use crate::post::fragments;
 use crate::solver::SolverError;
 use std::path::Path;
 
@@ -48,8 +49,9 @@ pub struct RecordedRun {
 /// The files of a run folder that [`run_recorded`] owns; it removes them before a run so
 /// that a folder never mixes two runs. `config.toml` is only replaced once the run has
 /// finished: it may be the very file the run was read from.
-const RUN_FILES: [&str; 6] = [
+const RUN_FILES: [&str; 7] = [
     "summary.json",
+    "fragments.geojson",
     "fields.vtu",
     COLLECTION_FILE,
     "thickness.png",
@@ -113,6 +115,19 @@ pub fn run_recorded(
     figures::write_phase_png(&dir.join("phase.png"), &picture)?;
     if config.loading.kind == LoadingKind::TractionRamp {
         figures::write_ramp_png(&dir.join("ramp.png"), &report, &picture.thickness_model)?;
+    }
+    if report.fractured || report.fragments.count > 1 {
+        // The pieces and cracks in the floe's own frame (a GeoJSON floe's coordinates).
+        let pieces = floe.fragments();
+        let mut text =
+            serde_json::to_string_pretty(&fragments::geojson(&pieces, None)).map_err(|e| {
+                OutputError::Write {
+                    path: dir.join("fragments.geojson"),
+                    message: e.to_string(),
+                }
+            })?;
+        text.push('\n');
+        output::write_atomic(&dir.join("fragments.geojson"), text.as_bytes())?;
     }
     output::write_summary(&dir.join("summary.json"), &report)?;
     Ok(RecordedRun { report, picture })

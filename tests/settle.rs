@@ -8,6 +8,11 @@ use common::floecrack;
 use serde_json::Value;
 
 fn summary(settle: bool) -> Value {
+    run(settle).0
+}
+
+/// The summary and the fragments' GeoJSON (`Null` when none was written).
+fn run(settle: bool) -> (Value, Value) {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let out = dir.path().join("out");
     let settle = format!("fracture.settle={settle}");
@@ -32,8 +37,58 @@ fn summary(settle: bool) -> Value {
         &settle,
     ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
-        .expect("JSON")
+    let summary =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("JSON");
+    let pieces = std::fs::read_to_string(out.join("fragments.geojson"))
+        .map(|t| serde_json::from_str(&t).expect("GeoJSON"))
+        .unwrap_or(Value::Null);
+    (summary, pieces)
+}
+
+#[test]
+fn a_settled_line_crack_splits_the_floe_in_two_at_the_line() {
+    let (v, geo) = run(true);
+    let f = &v["fragments"];
+    assert_eq!(f["count"], 2, "{f}");
+    let areas: Vec<f64> = f["areas"]
+        .as_array()
+        .expect("areas")
+        .iter()
+        .map(|a| a.as_f64().expect("an area"))
+        .collect();
+    // The pieces tile the floe (area sums are exact up to round-off) and split at the line
+    // x = 100 m within one band width (10 m) × height.
+    assert!((areas.iter().sum::<f64>() - 40000.0).abs() < 1e-12 * 40000.0);
+    for a in &areas {
+        assert!((a - 20000.0).abs() <= 10.0 * 200.0, "{areas:?}");
+    }
+    // One crack, from the top edge to the bottom edge, of the floe's height within two cells.
+    let cracks = f["cracks"].as_array().expect("cracks");
+    assert_eq!(cracks.len(), 1);
+    assert_eq!(cracks[0]["spans"], Value::Bool(true));
+    let length = cracks[0]["length"].as_f64().expect("a length");
+    assert!((length - 200.0).abs() < 10.0, "{length}");
+    // fragments.geojson: two closed polygons and one line.
+    let features = geo["features"].as_array().expect("a FeatureCollection");
+    let kinds: Vec<&str> = features
+        .iter()
+        .map(|f| f["geometry"]["type"].as_str().unwrap_or(""))
+        .collect();
+    assert_eq!(kinds.iter().filter(|k| **k == "Polygon").count(), 2);
+    assert_eq!(kinds.iter().filter(|k| **k == "LineString").count(), 1);
+    for feature in features
+        .iter()
+        .filter(|f| f["geometry"]["type"] == "Polygon")
+    {
+        for ring in feature["geometry"]["coordinates"]
+            .as_array()
+            .expect("rings")
+        {
+            let ring = ring.as_array().expect("a ring");
+            assert_eq!(ring.first(), ring.last(), "GeoJSON rings are closed");
+        }
+    }
 }
 
 #[test]
