@@ -854,6 +854,69 @@ pub fn thickness_info(el: &Elements, field: &ThicknessField) -> ThicknessInfo {
     }
 }
 
+/// The configuration overrides of a split (`floecrack split`, and for a Rust caller with
+/// [`Config::load`]): the GeoJSON floe at `floe` as a polygon meshed by Delaunay, free, loaded
+/// by the contacts at `contacts` (each spread over `width` m of boundary, by default two fine
+/// cells) with the load factor raised from 0.1 in steps of 0.1 to 1
+/// (or, with `ramp`, on to 100 until it breaks), broken when it makes two fragments, its crack
+/// settled. A `thickness` property of the feature sets `thickness.value`. Returns the
+/// overrides (the caller's own come after them) and the feature's `id`, each piece's parent.
+pub fn split_overrides(
+    floe: &Path,
+    contacts: &Path,
+    width: Option<f64>,
+    ramp: bool,
+) -> Result<(Vec<String>, Option<serde_json::Value>), crate::config::ConfigError> {
+    use crate::config::ConfigError;
+    let name = floe.display().to_string();
+    let text = std::fs::read_to_string(floe)
+        .map_err(|e| ConfigError::general(format!("cannot read the floe `{name}`: {e}")))?;
+    let value: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| ConfigError::general(format!("the floe `{name}` is not JSON: {e}")))?;
+    let (_, info) = crate::geometry::Polygon::from_geojson_feature(&value)
+        .map_err(|e| ConfigError::general(format!("the floe `{name}`: {e}")))?;
+    let absolute = |p: &Path| {
+        std::path::absolute(p)
+            .unwrap_or_else(|_| p.to_path_buf())
+            .display()
+            .to_string()
+    };
+    let mut overrides = vec![
+        "floe.shape=\"polygon\"".to_string(),
+        format!("floe.file={:?}", absolute(floe)),
+        "mesh.kind=\"delaunay\"".to_string(),
+        "boundary.support=\"free\"".to_string(),
+        match width {
+            Some(w) => format!(
+                "loads=[{{kind=\"contacts\",file={:?},width={w:?}}}]",
+                absolute(contacts)
+            ),
+            None => format!(
+                "loads=[{{kind=\"contacts\",file={:?}}}]",
+                absolute(contacts)
+            ),
+        },
+        "loading.kind=\"traction-ramp\"".to_string(),
+        "loading.start=0.1".to_string(),
+        "loading.step=0.1".to_string(),
+        format!("loading.max={}", if ramp { 100.0 } else { 1.0 }),
+        "fracture.test=\"fragments\"".to_string(),
+        "fracture.settle=true".to_string(),
+    ];
+    if let Some(h) = info.properties.get("thickness") {
+        let h = h
+            .as_f64()
+            .filter(|h| h.is_finite() && *h > 0.0)
+            .ok_or_else(|| {
+                ConfigError::general(format!(
+                    "the floe `{name}`: its `thickness` property must be a positive number, got {h}"
+                ))
+            })?;
+        overrides.push(format!("thickness.value={h}"));
+    }
+    Ok((overrides, info.id))
+}
+
 /// Describes a step in one line for progress output.
 pub fn describe_step(index: usize, config: &Config, s: &StepRecord) -> String {
     let load = match s.load {

@@ -36,6 +36,9 @@ enum Command {
     Report(commands::report::ReportArgs),
     /// Measure the cost of one staggered iteration per mesh and of standard whole runs.
     Bench(commands::bench::BenchArgs),
+    /// Does a floe (GeoJSON) break under a DEM's contact forces (CSV), and into which
+    /// pieces? Writes the pieces as GeoJSON; exit status 0 whether or not it breaks.
+    Split(commands::split::SplitArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +51,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => commands::sweep::run(args),
         Command::Report(args) => commands::report::run(args),
         Command::Bench(args) => commands::bench::run(args),
+        Command::Split(args) => commands::split::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

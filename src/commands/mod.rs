@@ -6,6 +6,7 @@ pub mod gallery;
 pub mod merge;
 pub mod report;
 pub mod run;
+pub mod split;
 pub mod sweep;
 
 use floecrack::ensemble::EnsembleError;

@@ -1,0 +1,85 @@
+//! `floecrack split`: the discrete-element model's question in one call — does this floe
+//! break under these contact forces, and into which pieces?
+
+use super::Failure;
+use floecrack::config::Config;
+use floecrack::experiment::{self, Floe};
+use floecrack::fields::FieldOutput;
+use floecrack::output;
+use floecrack::post::fragments;
+use floecrack::record::{RecordOptions, run_recorded};
+use std::path::PathBuf;
+
+/// Arguments of `floecrack split`.
+#[derive(clap::Args)]
+pub struct SplitArgs {
+    /// The floe: a GeoJSON Polygon, Feature or FeatureCollection with one polygon (m); a
+    /// `thickness` property (m) sets its intact thickness, its `id` becomes each piece's
+    /// `parent`.
+    pub floe: PathBuf,
+    /// The contact forces: the DEM's seven-column CSV rows `other_id, Fx, Fy, px, py, torque,
+    /// overlap`.
+    #[arg(long)]
+    pub contacts: PathBuf,
+    /// A TOML configuration for everything else (mesh sizes, thickness field, material).
+    pub config: Option<PathBuf>,
+    /// Override one key, e.g. --set mesh.cell_size=10 (repeatable; applied last).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Keep raising the load factor past 1 until the floe breaks, and report the critical
+    /// load factor.
+    #[arg(long)]
+    pub ramp: bool,
+    /// The width of boundary (m) each contact force is spread over (default two fine cells).
+    #[arg(long)]
+    pub width: Option<f64>,
+    /// The output folder.
+    #[arg(long, default_value = "out/split")]
+    pub out: PathBuf,
+}
+
+/// Runs the split and writes `fragments.geojson` and `summary.json` (with the run's other
+/// files) into the output folder.
+pub fn run(args: SplitArgs) -> Result<(), Failure> {
+    let (mut overrides, parent) =
+        experiment::split_overrides(&args.floe, &args.contacts, args.width, args.ramp)
+            .map_err(|e| Failure::Input(e.to_string()))?;
+    overrides.extend(args.overrides.iter().cloned());
+    let config = Config::load(args.config.as_deref(), &overrides)
+        .map_err(|e| Failure::Input(e.to_string()))?;
+    output::prepare_dir(&args.out).map_err(|e| Failure::Input(e.to_string()))?;
+    let mut floe =
+        Floe::new(&config).map_err(|e| Failure::Run(format!("setting up the floe: {e}")))?;
+    let options = RecordOptions {
+        fields: FieldOutput::Final,
+    };
+    let run = run_recorded(&mut floe, &args.out, options, |_, _| {})
+        .map_err(|e| Failure::Run(e.to_string()))?;
+    // The pieces, whole floe included when it held, each with its parent.
+    let pieces = floe.fragments();
+    let mut text = serde_json::to_string_pretty(&fragments::geojson(&pieces, parent.as_ref()))
+        .map_err(|e| Failure::Run(e.to_string()))?;
+    text.push('\n');
+    output::write_atomic(&args.out.join("fragments.geojson"), text.as_bytes())
+        .map_err(|e| Failure::Run(e.to_string()))?;
+    let report = &run.report;
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
+    }
+    let n = pieces.pieces.len();
+    let verdict = match (n > 1, report.critical_load_factor) {
+        (true, Some(f)) => format!("breaks at load factor {f:.3} into {n} pieces"),
+        (true, None) => format!("breaks into {n} pieces"),
+        (false, Some(f)) => format!(
+            "damaged at load factor {f:.3}, but the settled state is one piece (crushed, not split)"
+        ),
+        (false, None) => "holds (one piece)".to_string(),
+    };
+    println!(
+        "{verdict} ({} load steps, {:.1} s); pieces in {}",
+        report.steps.len(),
+        report.seconds,
+        args.out.join("fragments.geojson").display()
+    );
+    Ok(())
+}
