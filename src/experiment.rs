@@ -508,6 +508,9 @@ pub struct Floe {
     probe: Vec<f64>,
     solver: Staggered,
     setup_warnings: Vec<String>,
+    /// The fragments of the state a finished run left, computed once for the summary, the
+    /// pictures and `fragments.geojson`.
+    final_fragments: Option<Fragments>,
 }
 
 impl Floe {
@@ -571,6 +574,7 @@ impl Floe {
             probe,
             solver,
             setup_warnings,
+            final_fragments: None,
         })
     }
 
@@ -581,6 +585,8 @@ impl Floe {
 
     /// The staggered solver, to drive half-steps directly (benchmarks, studies).
     pub fn solver_mut(&mut self) -> &mut Staggered {
+        // The caller may change the state: the run's fragments no longer describe it.
+        self.final_fragments = None;
         &mut self.solver
     }
 
@@ -602,6 +608,9 @@ impl Floe {
 
     /// The fragments of the current state.
     pub fn fragments(&self) -> Fragments {
+        if let Some(f) = &self.final_fragments {
+            return f.clone();
+        }
         let s = &self.solver;
         fragments::fragments(
             s.mesh(),
@@ -624,6 +633,7 @@ impl Floe {
         mut on_step: impl FnMut(&StepRecord, &Staggered),
     ) -> Result<RunReport, SolverError> {
         let started = Instant::now();
+        self.final_fragments = None;
         let c = &self.config;
         let criteria = StopCriteria {
             tolerance: c.solver.tolerance,
@@ -719,7 +729,12 @@ impl Floe {
             seconds: started.elapsed().as_secs_f64(),
             mesh: self.mesh_info(),
             thickness: self.thickness_info(),
-            fragments: FragmentSummary::of(&self.fragments()),
+            fragments: {
+                let pieces = self.fragments();
+                let summary = FragmentSummary::of(&pieces);
+                self.final_fragments = Some(pieces);
+                summary
+            },
             timings: match ramp_timings {
                 Some(t) => t.plus(&self.solver.timings()),
                 None => self.solver.timings(),
@@ -745,6 +760,21 @@ impl Floe {
     }
 }
 
+/// A triangle's centroid and cell size (the larger side of its bounding box, the measure
+/// [`Mesh::cell_size`] uses), m.
+fn centroid_and_size(mesh: &Mesh, t: &[usize; 3]) -> ([f64; 2], f64) {
+    let p = t.map(|n| mesh.nodes()[n]);
+    let c = [
+        (p[0][0] + p[1][0] + p[2][0]) / 3.0,
+        (p[0][1] + p[1][1] + p[2][1]) / 3.0,
+    ];
+    let size = (0..3).fold(0.0f64, |h, i| {
+        let (a, b) = (p[i], p[(i + 1) % 3]);
+        h.max((a[0] - b[0]).abs()).max((a[1] - b[1]).abs())
+    });
+    (c, size)
+}
+
 /// The largest cell (side of a triangle's bounding box, m) within the thin-ice bands (|d| ≤
 /// d_m of a segment), or `None` without segments.
 pub fn band_cell_size(mesh: &Mesh, field: &ThicknessField) -> Option<f64> {
@@ -753,20 +783,12 @@ pub fn band_cell_size(mesh: &Mesh, field: &ThicknessField) -> Option<f64> {
     }
     let mut cell: f64 = 0.0;
     for t in mesh.triangles() {
-        let p = t.map(|n| mesh.nodes()[n]);
-        let c = [
-            (p[0][0] + p[1][0] + p[2][0]) / 3.0,
-            (p[0][1] + p[1][1] + p[2][1]) / 3.0,
-        ];
+        let (c, size) = centroid_and_size(mesh, t);
         if field
             .segments
             .iter()
             .any(|s| s.distance(c) <= field.mollifier_width)
         {
-            let size = (0..3).fold(0.0f64, |h, i| {
-                let (a, b) = (p[i], p[(i + 1) % 3]);
-                h.max((a[0] - b[0]).abs()).max((a[1] - b[1]).abs())
-            });
             cell = cell.max(size);
         }
     }
@@ -804,15 +826,7 @@ pub fn resolution_warnings(mesh: &Mesh, field: &ThicknessField, config: &Config)
         let mut cell: f64 = 0.0;
         let mut touched = false;
         for t in mesh.triangles() {
-            let p = t.map(|n| mesh.nodes()[n]);
-            let c = [
-                (p[0][0] + p[1][0] + p[2][0]) / 3.0,
-                (p[0][1] + p[1][1] + p[2][1]) / 3.0,
-            ];
-            let size = (0..3).fold(0.0f64, |h, i| {
-                let (a, b) = (p[i], p[(i + 1) % 3]);
-                h.max((a[0] - b[0]).abs()).max((a[1] - b[1]).abs())
-            });
+            let (c, size) = centroid_and_size(mesh, t);
             if seg.distance(c) <= dm.max(0.5 * size) {
                 touched = true;
                 cell = cell.max(size);

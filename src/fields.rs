@@ -159,18 +159,11 @@ pub fn collection_xml(entries: &[SeriesEntry]) -> String {
         xml.push_str(&format!(
             "    <DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{}\"/>\n",
             e.load,
-            escape_attribute(&e.file)
+            crate::vtu::escape(&e.file)
         ));
     }
     xml.push_str("  </Collection>\n</VTKFile>\n");
     xml
-}
-
-fn escape_attribute(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('"', "&quot;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
 }
 
 #[cfg(test)]
@@ -204,6 +197,6 @@ mod tests {
         let b = xml.find("timestep=\"10000\" group=\"\" part=\"0\" file=\"steps/step-0002.vtu\"");
         assert!(a.is_some() && b.is_some() && a < b, "{xml}");
         assert!(xml.trim_end().ends_with("</VTKFile>"));
-        assert_eq!(escape_attribute("a&\"<>"), "a&amp;&quot;&lt;&gt;");
+        assert_eq!(crate::vtu::escape("a&\"<>"), "a&amp;&quot;&lt;&gt;");
     }
 }

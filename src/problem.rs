@@ -572,12 +572,11 @@ impl Problem {
                     let p = mesh
                         .patch(patch)
                         .ok_or_else(|| ProblemError::UnknownPatch(patch.clone()))?;
-                    for edge in &p.edges {
+                    let normals = mesh.outward_normals(&p.edges);
+                    for (edge, normal) in p.edges.iter().zip(normals) {
                         let [a, b] = edge.map(|n| mesh.nodes()[n]);
                         let half = 0.5 * (a[0] - b[0]).hypot(a[1] - b[1]);
-                        let n = mesh
-                            .outward_normal(edge[0], edge[1])
-                            .ok_or_else(|| ProblemError::UnknownPatch(patch.clone()))?;
+                        let n = normal.ok_or_else(|| ProblemError::UnknownPatch(patch.clone()))?;
                         for node in *edge {
                             f[2 * node] -= half * pressure * n[0];
                             f[2 * node + 1] -= half * pressure * n[1];

@@ -106,15 +106,7 @@ impl TractionFracture {
             }
             Some(options) => {
                 solver.phase_range().0 < options.phase_threshold
-                    && post::fragments::fragments(
-                        solver.mesh(),
-                        solver.elements(),
-                        solver.phase_field(),
-                        solver.material().density,
-                        options,
-                    )
-                    .pieces
-                    .len()
+                    && post::fragments::fragment_count(solver.mesh(), solver.phase_field(), options)
                         >= 2
             }
         }

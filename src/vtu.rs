@@ -270,7 +270,7 @@ fn data_array(
 }
 
 /// `text` as an XML attribute value between double quotes.
-fn escape(text: &str) -> String {
+pub fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('"', "&quot;")
         .replace('<', "&lt;")

@@ -355,6 +355,20 @@ mod tests {
         monomial_integral(area, exponents)
     }
 
+    /// The elements of `mesh` with `field` sampled at the nodes and at the quadrature points.
+    fn both_samplings(mesh: &Mesh, field: &ThicknessField) -> (Elements, Elements) {
+        let with = |sampling| {
+            Elements::new(
+                mesh,
+                &Thickness::Field {
+                    field: field.clone(),
+                    sampling,
+                },
+            )
+        };
+        (with(Sampling::Nodal), with(Sampling::Quadrature))
+    }
+
     /// Three non-uniform, non-right triangles (counter-clockwise) and a thickness that varies
     /// from node to node: a Gaussian dip of 0.8 m around a short segment near the origin.
     fn skewed_mesh_and_field() -> (Mesh, ThicknessField) {
@@ -458,20 +472,7 @@ mod tests {
         let far = d_m + (2.0 * spread * 40.0f64).sqrt();
         let mesh = Mesh::rectangle(60.0, 6.0, 60, 6, Diagonal::Right);
         let field = band(center, 6.0, d_m, spread);
-        let nodal = Elements::new(
-            &mesh,
-            &Thickness::Field {
-                field: field.clone(),
-                sampling: Sampling::Nodal,
-            },
-        );
-        let sampled = Elements::new(
-            &mesh,
-            &Thickness::Field {
-                field: field.clone(),
-                sampling: Sampling::Quadrature,
-            },
-        );
+        let (nodal, sampled) = both_samplings(&mesh, &field);
         let (mut inside, mut outside, mut largest_between) = (0, 0, 0.0f64);
         for (t, nodes) in mesh.triangles().iter().enumerate() {
             let d = nodes.map(|n| (mesh.nodes()[n][0] - center).abs());
@@ -510,20 +511,7 @@ mod tests {
         let field = band(10.0, 4.0, 1.0, 2.0);
         let difference = |n: usize| -> f64 {
             let mesh = Mesh::rectangle(20.0, 4.0, 5 * n, n, Diagonal::Right);
-            let nodal = Elements::new(
-                &mesh,
-                &Thickness::Field {
-                    field: field.clone(),
-                    sampling: Sampling::Nodal,
-                },
-            );
-            let sampled = Elements::new(
-                &mesh,
-                &Thickness::Field {
-                    field: field.clone(),
-                    sampling: Sampling::Quadrature,
-                },
-            );
+            let (nodal, sampled) = both_samplings(&mesh, &field);
             (0..mesh.triangles().len())
                 .map(|t| {
                     (nodal.thickness_integral[t] - sampled.thickness_integral[t]).abs()

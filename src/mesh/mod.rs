@@ -379,23 +379,29 @@ impl Mesh {
         h
     }
 
-    /// The outward unit normal of the boundary edge between nodes `a` and `b` (in either
-    /// order); `None` when they do not form a boundary edge.
-    pub fn outward_normal(&self, a: usize, b: usize) -> Option<[f64; 2]> {
-        let (p, q) = self.topology.boundary_loops.iter().find_map(|ring| {
-            (0..ring.len()).find_map(|k| {
+    /// The outward unit normals of the boundary edges `edges` (each between two nodes, in
+    /// either order), in one pass over the boundary; `None` for a pair that is no boundary
+    /// edge.
+    pub fn outward_normals(&self, edges: &[[usize; 2]]) -> Vec<Option<[f64; 2]>> {
+        // The loops run with the floe on their left: each directed edge, keyed by its nodes.
+        let mut directed: HashMap<[usize; 2], (usize, usize)> = HashMap::new();
+        for ring in &self.topology.boundary_loops {
+            for k in 0..ring.len() {
                 let (u, v) = (ring[k], ring[(k + 1) % ring.len()]);
-                if (u, v) == (a, b) || (u, v) == (b, a) {
-                    Some((self.nodes[u], self.nodes[v]))
-                } else {
-                    None
-                }
+                directed.insert(sorted_edge(u, v), (u, v));
+            }
+        }
+        edges
+            .iter()
+            .map(|e| {
+                let &(u, v) = directed.get(&sorted_edge(e[0], e[1]))?;
+                let (p, q) = (self.nodes[u], self.nodes[v]);
+                // The outside is on the right of the direction of travel.
+                let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+                let length = dx.hypot(dy);
+                Some([dy / length, -dx / length])
             })
-        })?;
-        // The loops run with the floe on their left, so the outside is on the right.
-        let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-        let length = dx.hypot(dy);
-        Some([dy / length, -dx / length])
+            .collect()
     }
 
     /// The point of the boundary nearest to `x`: (its boundary loop, the index k of the

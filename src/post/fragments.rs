@@ -121,6 +121,26 @@ pub struct Fragments {
 
 const UNSET: usize = usize::MAX;
 
+/// The fragment of every triangle and the number of fragments: the first part of
+/// [`fragments`], without the outlines and cracks.
+fn labels(mesh: &Mesh, s: &[f64], options: &FragmentOptions) -> (Vec<usize>, usize) {
+    let broken: Vec<bool> = mesh
+        .triangles()
+        .iter()
+        .map(|tri| tri.iter().any(|&n| s[n] < options.phase_threshold))
+        .collect();
+    let (mut label, count) = nearest_components(mesh, &broken);
+    merge_small(mesh, &mut label, count, options.min_fragment_area);
+    let count = renumber(&mut label);
+    (label, count)
+}
+
+/// How many fragments [`fragments`] would find, without building their outlines: the cheap
+/// test a fracture criterion asks after every iteration.
+pub fn fragment_count(mesh: &Mesh, s: &[f64], options: &FragmentOptions) -> usize {
+    labels(mesh, s, options).1
+}
+
 /// The fragments of the phase field `s` (one value per node) on `mesh`, with the thickness
 /// integrals of `elements` and the ice `density` (kg/m³). Deterministic: the same input gives
 /// the same numbering. A floe without any intact triangle is one fragment (per connected
@@ -132,14 +152,7 @@ pub fn fragments(
     density: f64,
     options: &FragmentOptions,
 ) -> Fragments {
-    let broken: Vec<bool> = mesh
-        .triangles()
-        .iter()
-        .map(|tri| tri.iter().any(|&n| s[n] < options.phase_threshold))
-        .collect();
-    let (mut label, count) = nearest_components(mesh, &broken);
-    merge_small(mesh, &mut label, count, options.min_fragment_area);
-    let count = renumber(&mut label);
+    let (label, count) = labels(mesh, s, options);
     let outline = Outline::new(mesh, &label, options.simplify_tolerance);
 
     let nodes = mesh.nodes();
