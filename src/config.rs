@@ -564,16 +564,25 @@ pub struct ConfigSource {
     pub overrides: Vec<String>,
 }
 
+/// The most lines of a random thickness network (`thickness.count`): each line is a band
+/// the mesh must resolve, so ten thousand already needs a mesh finer than any machine holds.
+pub const MAX_NETWORK_LINES: usize = 10_000;
+
+/// The largest magnitude of a length or coordinate, m (a million kilometres): beyond it,
+/// squares of lengths overflow double precision in the geometry.
+pub const COORDINATE_LIMIT: f64 = 1e9;
+
 impl ConfigSource {
     /// The name and text of a configuration file (`None` for no file), or an error naming
     /// the file that cannot be read.
     pub fn read_file(path: Option<&Path>) -> Result<Option<(String, String)>, ConfigError> {
         let Some(p) = path else { return Ok(None) };
-        let text = std::fs::read_to_string(p).map_err(|e| ConfigError {
-            key: None,
-            location: Some(p.display().to_string()),
-            message: format!("cannot read the configuration file: {e}"),
-        })?;
+        let text =
+            crate::input::read_text(p, crate::input::CONFIG_LIMIT).map_err(|e| ConfigError {
+                key: None,
+                location: Some(p.display().to_string()),
+                message: format!("cannot read the configuration file: {e}"),
+            })?;
         Ok(Some((p.display().to_string(), text)))
     }
 
@@ -751,6 +760,17 @@ impl Config {
                 ))
             }
         }
+        fn coordinate(key: &str, v: f64) -> Result<(), ConfigError> {
+            if !(v.is_finite() && v.abs() <= COORDINATE_LIMIT) {
+                return Err(ConfigError::key(
+                    key,
+                    format!(
+                        "must be a length or coordinate within ±{COORDINATE_LIMIT:e} m, got {v}"
+                    ),
+                ));
+            }
+            Ok(())
+        }
         fn range(key: &str, r: [f64; 2], min: f64) -> Result<(), ConfigError> {
             if r[0].is_finite() && r[1].is_finite() && r[0] >= min && r[1] >= r[0] {
                 Ok(())
@@ -766,6 +786,8 @@ impl Config {
         }
         positive("floe.width", self.floe.width)?;
         positive("floe.height", self.floe.height)?;
+        coordinate("floe.width", self.floe.width)?;
+        coordinate("floe.height", self.floe.height)?;
         if self.mesh.nx == 0 {
             return Err(ConfigError::key("mesh.nx", "must be at least 1, got 0"));
         }
@@ -818,25 +840,38 @@ impl Config {
         // never meets a value that was silently wrong.
         non_negative("thickness.height", t.height)?;
         finite("thickness.angle", t.angle)?;
-        if let Some(c) = t.center {
-            finite("thickness.center", c[0])?;
-            finite("thickness.center", c[1])?;
-        }
         if let Some(l) = t.length {
             positive("thickness.length", l)?;
+        }
+        if t.count > MAX_NETWORK_LINES {
+            return Err(ConfigError::key(
+                "thickness.count",
+                format!(
+                    "must be at most {MAX_NETWORK_LINES} lines (the paper's networks have 10), got {}",
+                    t.count
+                ),
+            ));
         }
         range("thickness.length_range", t.length_range, 0.0)?;
         if let Some(r) = t.height_range {
             range("thickness.height_range", r, 0.0)?;
         }
         range("thickness.angle_range", t.angle_range, f64::NEG_INFINITY)?;
+        if let Some(c) = t.center {
+            coordinate("thickness.center", c[0])?;
+            coordinate("thickness.center", c[1])?;
+        }
+        if let Some(l) = t.length {
+            coordinate("thickness.length", l)?;
+        }
+        coordinate("thickness.length_range", t.length_range[1])?;
         for (i, s) in t.segments.iter().enumerate() {
             let key = format!("thickness.segments[{i}]");
             for v in [s.a[0], s.a[1]] {
-                finite(&format!("{key}.a"), v)?;
+                coordinate(&format!("{key}.a"), v)?;
             }
             for v in [s.b[0], s.b[1]] {
-                finite(&format!("{key}.b"), v)?;
+                coordinate(&format!("{key}.b"), v)?;
             }
             non_negative(&format!("{key}.height"), s.height)?;
         }
@@ -930,8 +965,11 @@ impl Config {
         };
         if let Some(file) = self.floe.file.clone() {
             let path = absolute(&file);
-            let text = std::fs::read_to_string(&path)
-                .map_err(|e| ConfigError::key("floe.file", format!("cannot read `{path}`: {e}")))?;
+            let text =
+                crate::input::read_text(std::path::Path::new(&path), crate::input::DATA_LIMIT)
+                    .map_err(|e| {
+                        ConfigError::key("floe.file", format!("cannot read `{path}`: {e}"))
+                    })?;
             let value: serde_json::Value = serde_json::from_str(&text)
                 .map_err(|e| ConfigError::key("floe.file", format!("`{path}` is not JSON: {e}")))?;
             let polygon = crate::geometry::Polygon::from_geojson(&value)
@@ -967,8 +1005,9 @@ impl Config {
                 return Err(ConfigError::key(&key, "a `contacts` load needs `file`"));
             };
             let path = absolute(file);
-            let text = std::fs::read_to_string(&path)
-                .map_err(|e| ConfigError::key(&key, format!("cannot read `{path}`: {e}")))?;
+            let text =
+                crate::input::read_text(std::path::Path::new(&path), crate::input::DATA_LIMIT)
+                    .map_err(|e| ConfigError::key(&key, format!("cannot read `{path}`: {e}")))?;
             let width = load.width.unwrap_or(default_width);
             for contact in parse_contacts(&path, &text).map_err(|m| ConfigError {
                 key: Some(key.clone()),
@@ -1384,7 +1423,7 @@ fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), Confi
 
 /// Reads a thickness grid file, with errors naming `thickness.file`, the file and the line.
 pub fn read_grid(path: &str) -> Result<crate::grid::Grid, ConfigError> {
-    let text = std::fs::read_to_string(path)
+    let text = crate::input::read_text(std::path::Path::new(path), crate::input::DATA_LIMIT)
         .map_err(|e| ConfigError::key("thickness.file", format!("cannot read `{path}`: {e}")))?;
     crate::grid::Grid::parse(&text).map_err(|e| ConfigError {
         key: Some("thickness.file".to_string()),

@@ -883,7 +883,7 @@ pub fn split_overrides(
 ) -> Result<(Vec<String>, Option<serde_json::Value>), crate::config::ConfigError> {
     use crate::config::ConfigError;
     let name = floe.display().to_string();
-    let text = std::fs::read_to_string(floe)
+    let text = crate::input::read_text(floe, crate::input::DATA_LIMIT)
         .map_err(|e| ConfigError::general(format!("cannot read the floe `{name}`: {e}")))?;
     let value: serde_json::Value = serde_json::from_str(&text)
         .map_err(|e| ConfigError::general(format!("the floe `{name}` is not JSON: {e}")))?;
@@ -948,6 +948,50 @@ pub fn describe_step(index: usize, config: &Config, s: &StepRecord) -> String {
         if s.fractured { ", FRACTURED" } else { "" },
         s.seconds
     )
+}
+
+/// The memory a run on a mesh of `nodes` nodes needs, bytes: 20 MiB plus 300·log₂(n) bytes
+/// per node, which bounds what was measured (maximum resident set of one traction step:
+/// 58 MB at 100 × 100 cells, 175 MB at 200 × 200, 658 MB at 400 × 400; the Cholesky factor
+/// of the elasticity system, which grows as n log n, is most of it) by 10 to 30 %.
+pub fn memory_estimate(nodes: u64) -> u64 {
+    let n = nodes.max(2) as f64;
+    ((20u64 << 20) as f64 + 300.0 * n * n.log2()).min(u64::MAX as f64) as u64
+}
+
+/// About how many nodes the configuration's mesh has, before it is built: exact for the
+/// structured mesh, from the floe's area and the cell sizes for a Delaunay mesh (a lower
+/// bound: the refinement around a random network's lines and at loads is not counted),
+/// `None` for a Gmsh file (its size is the file's).
+pub fn estimated_nodes(config: &Config) -> Option<u64> {
+    let m = &config.mesh;
+    match m.kind {
+        MeshKind::Structured => {
+            let nodes = (m.nx as u128 + 1) * (m.ny as u128 + 1);
+            Some(nodes.min(u64::MAX as u128) as u64)
+        }
+        MeshKind::Gmsh => None,
+        MeshKind::Delaunay => {
+            // An equilateral triangle of side c has area (√3/4)c², and a triangulation has
+            // about twice as many triangles as nodes.
+            let per_node = |c: f64| 2.0 * (3f64.sqrt() / 4.0) * c * c;
+            let area = config.floe_polygon().ok()?.area();
+            let t = &config.thickness;
+            let band = t.mollifier_width + 3.0 * t.mollifier_spread.sqrt();
+            let fine = config.fine_cell_size();
+            let lines: f64 = t
+                .segments
+                .iter()
+                .map(|s| (s.b[0] - s.a[0]).hypot(s.b[1] - s.a[1]) * 2.0 * band)
+                .sum();
+            let nodes = area / per_node(m.cell_size) + lines / per_node(fine);
+            Some(if nodes.is_finite() {
+                nodes.min(u64::MAX as f64) as u64
+            } else {
+                u64::MAX
+            })
+        }
+    }
 }
 
 #[cfg(test)]

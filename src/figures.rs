@@ -899,11 +899,19 @@ pub fn write_ramp_png(path: &Path, report: &RunReport, floe: &str) -> Result<(),
                 y_ends: (phase.start, phase.end),
                 y_desc: "min s",
                 y_ticks: significant,
-                points: points.iter().map(|p| (p.0, p.1)).collect(),
+                points: points
+                    .iter()
+                    .map(|p| {
+                        (
+                            p.0.clamp(loads.start, loads.end),
+                            p.1.clamp(phase.start, phase.end),
+                        )
+                    })
+                    .collect(),
                 legend: false,
             },
         )?;
-        let (u_lo, u_hi) = positive_range(points.iter().map(|p| p.2));
+        let (u_lo, u_hi) = plot::log_range(points.iter().map(|p| p.2));
         draw_ramp_panel(
             &bottom,
             &loads,
@@ -913,7 +921,10 @@ pub fn write_ramp_png(path: &Path, report: &RunReport, floe: &str) -> Result<(),
                 y_ends: (u_lo, u_hi),
                 y_desc: "max |u| (m)",
                 y_ticks: scientific,
-                points: points.iter().map(|p| (p.0, p.2)).collect(),
+                points: points
+                    .iter()
+                    .map(|p| (p.0.clamp(loads.start, loads.end), p.2.clamp(u_lo, u_hi)))
+                    .collect(),
                 legend: true,
             },
         )
@@ -1008,19 +1019,6 @@ where
             .map_err(draw_failure)?;
     }
     Ok(())
-}
-
-/// A range for a logarithmic axis over the positive `values`: a factor 2 beyond each end.
-fn positive_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| *v > 0.0 && v.is_finite())
-        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-    if !lo.is_finite() {
-        return (1e-6, 1.0);
-    }
-    (lo / 2.0, hi * 2.0)
 }
 
 /// One column of a gallery: its heading (e.g. "seed 3") and the floe.

@@ -54,6 +54,7 @@ pub mod figures;
 pub mod gallery;
 pub mod geometry;
 pub mod grid;
+pub mod input;
 pub mod linalg;
 pub mod material;
 pub mod mesh;

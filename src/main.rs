@@ -13,6 +13,9 @@ use std::process::ExitCode;
     about = "Phase-field brittle fracture of sea-ice floes (Dinh, Giannakis, Slawinska, Stadler)"
 )]
 struct Cli {
+    /// Run even when the mesh's memory estimate exceeds the memory available.
+    #[arg(long, global = true)]
+    force: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -43,6 +46,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    commands::set_force(cli.force);
     let result = match cli.command {
         Command::Run(args) => commands::run::run(args),
         Command::Gallery(args) => commands::gallery::run(args),

@@ -72,20 +72,56 @@ pub struct Padding {
     pub floor: f64,
 }
 
-/// The range of the finite `values`, widened as `padding` says; 0..1 when there are none.
+/// The largest magnitude an axis end may have. Plotters computes tick positions from the
+/// range's span and magnitude; near f64::MAX the span overflows and with subnormal ends the
+/// tick search never ends, so data beyond these bounds is clamped to them (the curve runs
+/// along the panel's edge, the picture is still drawn).
+pub const AXIS_LIMIT: f64 = 1e150;
+
+/// The smallest relative span of a linear axis: a range narrower than this many times its
+/// magnitude is widened as if it held a single value.
+const MIN_RELATIVE_SPAN: f64 = 1e-9;
+
+/// The most decades a logarithmic axis spans; smaller values are clamped to its bottom.
+const MAX_DECADES: f64 = 12.0;
+
+/// The range of the finite `values` (clamped to ±[`AXIS_LIMIT`]), widened as `padding`
+/// says; 0..1 when there are none. The range is never empty, never subnormal and never
+/// overflows.
 pub fn padded_range(values: impl Iterator<Item = f64>, padding: Padding) -> Range<f64> {
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-        (lo.min(v), hi.max(v))
-    });
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .map(|v| v.clamp(-AXIS_LIMIT, AXIS_LIMIT))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
     if !lo.is_finite() || !hi.is_finite() {
         return 0.0..1.0;
     }
-    let pad = if hi > lo {
+    let magnitude = lo.abs().max(hi.abs());
+    let pad = if hi - lo > MIN_RELATIVE_SPAN * magnitude && hi - lo > 1.0 / AXIS_LIMIT {
         padding.fraction * (hi - lo)
     } else {
-        padding.lone * lo.abs().max(padding.floor)
+        padding.lone * magnitude.max(padding.floor)
     };
     (lo - pad)..(hi + pad)
+}
+
+/// A range for a logarithmic axis over the positive finite `values`: a factor 2 beyond each
+/// end, at most [`MAX_DECADES`] decades below the largest value and within
+/// [1/[`AXIS_LIMIT`], [`AXIS_LIMIT`]]; (1e-6, 1) when there are none.
+pub fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| *v > 0.0 && v.is_finite())
+        .map(|v| v.clamp(1.0 / AXIS_LIMIT, AXIS_LIMIT))
+        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() {
+        return (1e-6, 1.0);
+    }
+    let lo = lo.max(hi * 10f64.powf(-MAX_DECADES));
+    (lo / 2.0, hi * 2.0)
 }
 
 /// A perceptually ordered colour map from dark blue (0) through white-ish to dark red (1),
@@ -156,5 +192,49 @@ mod tests {
         assert_eq!(padded_range([4.0].into_iter(), padding), 2.0..6.0);
         assert_eq!(padded_range([0.0].into_iter(), padding), -5e-4..5e-4);
         assert_eq!(padded_range(std::iter::empty(), padding), 0.0..1.0);
+    }
+
+    #[test]
+    fn extreme_data_gives_drawable_ranges() {
+        let padding = Padding {
+            fraction: 0.05,
+            lone: 0.5,
+            floor: 1e-3,
+        };
+        let drawable = |r: Range<f64>| {
+            r.start.is_finite()
+                && r.end.is_finite()
+                && r.end > r.start
+                && r.start.abs().max(r.end.abs()) <= 2.0 * AXIS_LIMIT
+                && r.end - r.start >= 1e-3 * r.start.abs().max(r.end.abs()).min(1e-3)
+        };
+        for data in [
+            vec![-1e308, 1e308],
+            vec![f64::MAX],
+            vec![1e-320, 2e-320],
+            vec![5e-324],
+            vec![1.0, 1.0 + 1e-15],
+            vec![f64::NAN, f64::INFINITY, 3.0],
+        ] {
+            let r = padded_range(data.iter().copied(), padding);
+            assert!(drawable(r.clone()), "{data:?} -> {r:?}");
+        }
+        for data in [
+            vec![1e-320, 1.0],
+            vec![1e307, 9e307],
+            vec![5e-324],
+            vec![0.0, -1.0],
+        ] {
+            let (lo, hi) = log_range(data.iter().copied());
+            assert!(
+                lo > 0.0 && hi.is_finite() && hi > lo,
+                "{data:?} -> {lo}..{hi}"
+            );
+            assert!(lo >= 0.5 / AXIS_LIMIT && hi <= 2.0 * AXIS_LIMIT);
+            assert!(
+                (hi / lo).log10() <= MAX_DECADES + 0.61,
+                "{data:?} -> {lo}..{hi}"
+            );
+        }
     }
 }

@@ -57,12 +57,22 @@ pub fn correlation(x: &[f64], y: &[f64]) -> Result<Correlation, CorrelationError
     if x.iter().chain(y).any(|v| !v.is_finite()) {
         return Err(CorrelationError::NotFinite);
     }
-    // Two passes (means first) keep the sums of products accurate when the means are large
-    // compared with the spread, as for critical loads of tens of kN/m.
-    let mx = mean(x);
-    let my = mean(y);
+    // r does not change when a sample is scaled, so both are divided by their largest
+    // magnitude first: values near f64::MAX would otherwise overflow the sums. Two passes
+    // (means first) keep the sums of products accurate when the means are large compared
+    // with the spread, as for critical loads of tens of kN/m.
+    let scale = |v: &[f64]| {
+        v.iter()
+            .fold(0.0f64, |m, a| m.max(a.abs()))
+            .max(f64::MIN_POSITIVE)
+    };
+    let (kx, ky) = (scale(x), scale(y));
+    let x: Vec<f64> = x.iter().map(|a| a / kx).collect();
+    let y: Vec<f64> = y.iter().map(|b| b / ky).collect();
+    let mx = mean(&x);
+    let my = mean(&y);
     let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
-    for (a, b) in x.iter().zip(y) {
+    for (a, b) in x.iter().zip(&y) {
         let (dx, dy) = (a - mx, b - my);
         sxy += dx * dy;
         sxx += dx * dx;
@@ -80,6 +90,9 @@ pub fn correlation(x: &[f64], y: &[f64]) -> Result<Correlation, CorrelationError
 /// p-value, 2·P(T > |t|) with T ~ Student's t on n − 2 degrees of freedom.
 pub fn t_test(r: f64, n: usize) -> (f64, f64) {
     let dof = n as f64 - 2.0;
+    if !r.is_finite() || n < 3 {
+        return (f64::NAN, f64::NAN);
+    }
     if r.abs() >= 1.0 {
         return (r.signum() * f64::INFINITY, 0.0);
     }
@@ -92,9 +105,16 @@ pub fn t_test(r: f64, n: usize) -> (f64, f64) {
     (t, p)
 }
 
-/// The arithmetic mean (NaN for an empty sample).
+/// The arithmetic mean (NaN for an empty sample); finite for any finite sample (the sum of
+/// values near f64::MAX overflows, the sum of their n-th parts does not).
 pub fn mean(x: &[f64]) -> f64 {
-    x.iter().sum::<f64>() / x.len() as f64
+    let n = x.len() as f64;
+    let sum = x.iter().sum::<f64>();
+    if sum.is_finite() {
+        sum / n
+    } else {
+        x.iter().map(|v| v / n).sum()
+    }
 }
 
 /// The sample standard deviation (divisor n − 1; NaN for fewer than two values).
@@ -191,6 +211,11 @@ mod tests {
         );
         assert!(correlation(&[1.0, 2.0, 3.0], &[1.0, 2.0]).is_err());
         let perfect = correlation(&[1.0, 2.0, 3.0], &[2.0, 4.0, 6.0]).unwrap();
+        // Values near f64::MAX: the same r as the scaled-down sample, no overflow.
+        let huge = correlation(&[1e308, 1e308, 3e307, 4e307], &[1.0, 3.0, 2.0, 4.0]).unwrap();
+        let small = correlation(&[1.0, 1.0, 0.3, 0.4], &[1.0, 3.0, 2.0, 4.0]).unwrap();
+        assert!((huge.r - small.r).abs() < 1e-14 && huge.p_value.is_finite());
+        assert!(t_test(f64::NAN, 10).1.is_nan());
         assert_eq!(perfect.p_value, 0.0);
         assert!((perfect.r - 1.0).abs() < 1e-15);
     }

@@ -98,7 +98,11 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
     let mut sizes = Vec::new();
     for m in args.mesh.iter().filter(|m| !m.trim().is_empty()) {
         match m.trim().parse::<usize>() {
-            Ok(n) if n > 0 => sizes.push(n),
+            Ok(n) if n > 0 => {
+                let nodes = (n as u64 + 1).saturating_mul(n as u64 + 1);
+                super::check_memory(Some(nodes), 1, &format!("bench --mesh {n}"))?;
+                sizes.push(n)
+            }
             _ => {
                 return Err(Failure::Input(format!(
                     "--mesh: `{m}` is not a mesh size (a whole number of at least 1)"

@@ -71,6 +71,8 @@ pub fn run(args: EnsembleArgs) -> Result<(), Failure> {
         .map(|VariantArg::MostVertical| Variant::MostVertical);
     let ensemble = Ensemble::new(config, args.seed, args.samples, variant, shard)?;
     let jobs = jobs_or_cores(args.jobs);
+    let nodes = floecrack::experiment::estimated_nodes(&ensemble.config);
+    super::check_memory(nodes, jobs, "ensemble")?;
     let display = if args.quiet {
         Display::Quiet
     } else if std::io::stderr().is_terminal() {

@@ -61,6 +61,8 @@ pub fn run(args: GalleryArgs) -> Result<(), Failure> {
     if jobs == 0 {
         return Err(Failure::Input("--jobs must be at least 1".to_string()));
     }
+    let nodes = floecrack::experiment::estimated_nodes(&config);
+    super::check_memory(nodes, jobs.min(seeds.len()), "gallery")?;
     let options = GalleryOptions {
         seeds,
         jobs,

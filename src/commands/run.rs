@@ -53,6 +53,7 @@ pub struct RunArgs {
 pub fn run(args: RunArgs) -> Result<(), Failure> {
     let config = Config::load(args.config.as_deref(), &args.overrides)
         .map_err(|e| Failure::Input(e.to_string()))?;
+    super::check_memory(floecrack::experiment::estimated_nodes(&config), 1, "run")?;
     output::prepare_dir(&args.out).map_err(|e| Failure::Input(e.to_string()))?;
     let mut floe = Floe::new(&config).map_err(|e| match e {
         // A problem the configuration could not see (a thickness grid that misses a node of

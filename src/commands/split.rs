@@ -47,6 +47,7 @@ pub fn run(args: SplitArgs) -> Result<(), Failure> {
     overrides.extend(args.overrides.iter().cloned());
     let config = Config::load(args.config.as_deref(), &overrides)
         .map_err(|e| Failure::Input(e.to_string()))?;
+    super::check_memory(floecrack::experiment::estimated_nodes(&config), 1, "split")?;
     output::prepare_dir(&args.out).map_err(|e| Failure::Input(e.to_string()))?;
     let mut floe =
         Floe::new(&config).map_err(|e| Failure::Run(format!("setting up the floe: {e}")))?;

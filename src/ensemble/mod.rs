@@ -169,6 +169,11 @@ pub fn ensemble_config(path: Option<&Path>, overrides: &[String]) -> Result<Conf
     })
 }
 
+/// The most floes one ensemble holds: its to-do list and its results table are kept in
+/// memory (a few hundred bytes per floe), and ten million floes of the paper's mesh are
+/// years of CPU time.
+pub const MAX_SAMPLES: u64 = 10_000_000;
+
 /// An ensemble: N floes of one base configuration, floe i on random stream (seed, i).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Ensemble {
@@ -198,6 +203,11 @@ impl Ensemble {
             return Err(EnsembleError::Argument(
                 "--samples must be at least 1, got 0".to_string(),
             ));
+        }
+        if samples > MAX_SAMPLES {
+            return Err(EnsembleError::Argument(format!(
+                "--samples must be at most {MAX_SAMPLES} (ten million floes, years of CPU time), got {samples}; split a larger study into several ensembles with different --seed"
+            )));
         }
         config.thickness.seed = seed;
         config.thickness.sample = 0;

@@ -148,9 +148,11 @@ fn element_type_name(code: i32) -> &'static str {
 /// documentation for what is kept.
 pub fn read_msh(path: &Path) -> Result<Mesh, GmshError> {
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| GmshError::Read {
-        file: file.clone(),
-        message: e.to_string(),
+    let bytes = crate::input::read_bytes(path, crate::input::DATA_LIMIT).map_err(|message| {
+        GmshError::Read {
+            file: file.clone(),
+            message,
+        }
     })?;
     parse_msh(&bytes, &file)
 }

@@ -31,6 +31,10 @@ pub enum SolverError {
     Linalg(#[from] LinalgError),
     #[error("the {0} solution is not finite (NaN or infinity)")]
     NotFinite(&'static str),
+    #[error(
+        "the {0} is not finite (NaN or infinity): the loads, lengths or moduli are beyond what double precision can hold"
+    )]
+    NotFiniteEnergy(&'static str),
     #[error(transparent)]
     Problem(#[from] ProblemError),
 }
@@ -512,7 +516,25 @@ impl Staggered {
             }
             self.s_previous.copy_from_slice(&self.state.s);
         }
+        self.check_finite()?;
         Ok(outcome)
+    }
+
+    /// Fails when the state's energies are not finite: the half-steps check their solutions,
+    /// but finite displacements can still square to an infinite energy density (a
+    /// displacement of 1e200 m), or a huge ℓ times a zero gradient can make the surface
+    /// energy NaN; such a state is a numerical failure, not a result.
+    fn check_finite(&self) -> Result<(), SolverError> {
+        if !self.driving.iter().all(|v| v.is_finite()) {
+            return Err(SolverError::NotFiniteEnergy("driving energy density"));
+        }
+        if !self.elastic_energy().is_finite() {
+            return Err(SolverError::NotFiniteEnergy("elastic energy"));
+        }
+        if !self.surface_energy().is_finite() {
+            return Err(SolverError::NotFiniteEnergy("surface energy"));
+        }
+        Ok(())
     }
 
     /// ∫ (s²+η) Ψ(u) dx, J (Ψ = ½σ:ε, whatever drives the phase field).

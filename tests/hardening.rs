@@ -1,0 +1,220 @@
+//! Hostile input: each case once panicked, hung, exhausted memory or exited 0 with
+//! non-finite numbers. The promises checked: exit status 2 naming what was wrong for bad
+//! input, 1 for a numerical failure, never a panic (101) or a hang, and no `summary.json`
+//! after a failure.
+
+use std::path::Path;
+use std::process::{Output, Stdio};
+use std::time::{Duration, Instant};
+
+mod common;
+use common::{command, floecrack};
+
+/// A tiny floe: 8 × 8 cells, one load step unless a test says otherwise.
+const TINY: [&str; 4] = ["--set", "mesh.nx=8", "--set", "mesh.ny=8"];
+
+/// Runs the binary with `args`, failing the test if it takes longer than `limit` (a hang).
+fn run_within(args: &[&str], limit: Duration) -> Output {
+    let mut child = command(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the floecrack binary runs");
+    let started = Instant::now();
+    while child.try_wait().expect("wait").is_none() {
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            panic!("`floecrack {}` ran longer than {limit:?}", args.join(" "));
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().expect("output")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// `floecrack run` on the tiny floe with `extra` settings, in `out`.
+fn run_tiny(out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "run",
+        "--quiet",
+        "--fields",
+        "none",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(&TINY);
+    args.extend_from_slice(extra);
+    run_within(&args, Duration::from_secs(120))
+}
+
+fn assert_input_error(o: &Output, names: &[&str]) {
+    let e = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    for n in names {
+        assert!(e.contains(n), "the message should name `{n}`: {e}");
+    }
+    assert!(!e.contains("panicked"), "{e}");
+}
+
+#[test]
+fn huge_counts_and_meshes_are_refused_before_allocating() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let o = run_tiny(
+        &out,
+        &[
+            "--set",
+            "thickness.kind=dfn",
+            "--set",
+            "thickness.count=9223372036854775807",
+        ],
+    );
+    assert_input_error(&o, &["thickness.count", "at most"]);
+    let o = run_tiny(&out, &["--set", "mesh.nx=20000", "--set", "mesh.ny=20000"]);
+    assert_input_error(&o, &["GiB", "--force"]);
+    let o = run_within(&["bench", "--mesh", "100000"], Duration::from_secs(60));
+    assert_input_error(&o, &["--mesh 100000", "GiB"]);
+    let ens = dir.path().join("e");
+    let ens = ens.to_str().unwrap();
+    for samples in ["10000000000", "1000000000000"] {
+        let o = run_within(
+            &[
+                "ensemble",
+                "--seed",
+                "1",
+                "--samples",
+                samples,
+                "--shard",
+                "3/7",
+                "--out",
+                ens,
+            ],
+            Duration::from_secs(60),
+        );
+        assert_input_error(&o, &["--samples", "at most"]);
+    }
+    assert!(!out.join("summary.json").exists());
+}
+
+#[test]
+fn an_endless_configuration_file_is_refused() {
+    let o = run_within(&["run", "/dev/zero"], Duration::from_secs(60));
+    assert_input_error(&o, &["/dev/zero", "larger than"]);
+}
+
+#[test]
+fn coordinates_beyond_double_precision_geometry_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run_tiny(
+        &dir.path().join("o"),
+        &[
+            "--set",
+            "thickness.kind=segments",
+            "--set",
+            "thickness.segments=[{a=[-1e308,500],b=[1e308,500],height=0.1}]",
+        ],
+    );
+    assert_input_error(&o, &["thickness.segments[0].a", "1e9"]);
+}
+
+#[test]
+fn non_finite_energies_are_a_numerical_failure_without_a_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    for (k, case) in [
+        &["loading.kind=tension", "loading.displacement=1e200"][..],
+        &["material.length_scale=1e308"],
+        &["thickness.value=1e-300", "thickness.floor=1e-300"],
+        &["loading.max=1e300", "loading.step=1e295"],
+    ]
+    .iter()
+    .enumerate()
+    {
+        let out = dir.path().join(format!("o{k}"));
+        let mut extra = Vec::new();
+        for c in *case {
+            extra.extend(["--set", c]);
+        }
+        let o = run_tiny(&out, &extra);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{case:?}: {e}");
+        assert!(e.contains("not finite"), "{case:?}: {e}");
+        assert!(!out.join("summary.json").exists(), "{case:?}");
+    }
+}
+
+#[test]
+fn extreme_ramps_draw_their_pictures_without_hanging() {
+    let dir = tempfile::tempdir().unwrap();
+    // A ramp whose displacements are subnormal at the first load, and one whose
+    // displacements are near f64::MAX: the log axis of ramp.png once never finished.
+    for (k, case) in ["loading.start=1e-308", "material.youngs_modulus=1e-300"]
+        .iter()
+        .enumerate()
+    {
+        let out = dir.path().join(format!("o{k}"));
+        let o = run_tiny(&out, &["--set", case, "--set", "loading.max=20000"]);
+        let code = o.status.code();
+        assert!(code == Some(0) || code == Some(1), "{case}: {}", stderr(&o));
+        if code == Some(0) {
+            assert!(out.join("ramp.png").exists(), "{case}");
+        }
+    }
+}
+
+#[test]
+fn report_survives_loads_near_the_largest_double() {
+    let dir = tempfile::tempdir().unwrap();
+    let ens = dir.path().join("ens");
+    let o = floecrack([
+        "ensemble",
+        "--seed",
+        "1",
+        "--samples",
+        "4",
+        "--jobs",
+        "1",
+        "--quiet",
+        "--out",
+        ens.to_str().unwrap(),
+        "--set",
+        "mesh.nx=10",
+        "--set",
+        "mesh.ny=10",
+        "--set",
+        "loading.step=20000",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let path = ens.join("results.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let load = header.iter().position(|c| *c == "critical_load").unwrap();
+    let fractured = header.iter().position(|c| *c == "fractured").unwrap();
+    for line in lines.iter_mut().skip(1).take(2) {
+        let mut fields: Vec<String> = line.split(',').map(str::to_string).collect();
+        fields[load] = "1e308".to_string();
+        fields[fractured] = "true".to_string();
+        *line = fields.join(",");
+    }
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    let rep = dir.path().join("rep");
+    let o = run_within(
+        &[
+            "report",
+            ens.to_str().unwrap(),
+            "--out",
+            rep.to_str().unwrap(),
+        ],
+        Duration::from_secs(60),
+    );
+    let e = stderr(&o);
+    assert!(matches!(o.status.code(), Some(0) | Some(2)), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    if o.status.success() {
+        let stats = std::fs::read_to_string(rep.join("stats.json")).unwrap();
+        assert!(!stats.contains("inf") && !stats.contains("NaN"), "{stats}");
+    }
+}
