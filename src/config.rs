@@ -637,27 +637,33 @@ impl Config {
             toml::from_str::<Config>(text).map_err(|e| ConfigError {
                 key: None,
                 location: Some(name.clone()),
-                message: e.to_string().trim_end().to_string(),
+                message: humanise(e.to_string().trim_end()),
             })?;
             table = text.parse::<toml::Table>().map_err(|e| ConfigError {
                 key: None,
                 location: Some(name.clone()),
-                message: e.to_string().trim_end().to_string(),
+                message: humanise(e.to_string().trim_end()),
             })?;
+            // Some errors (an over-long array) carry no position: find the key to blame.
+            if let Some((key, message)) = blame_key(&table) {
+                return Err(source.locate(ConfigError::key(&key, message)));
+            }
         }
         for o in &source.overrides {
             apply_override(&mut table, o)?;
-            Config::deserialize(toml::Value::Table(table.clone())).map_err(|e| ConfigError {
-                key: o.split('=').next().map(|k| k.trim().to_string()),
-                location: Some(format!("--set {o}")),
-                message: e.message().trim_end().to_string(),
-            })?;
+            if let Err(e) = Config::deserialize(toml::Value::Table(table.clone())) {
+                let (key, message) = blame_key(&table).unwrap_or_else(|| {
+                    let key = o.split('=').next().unwrap_or_default().trim().to_string();
+                    (key, humanise(e.message().trim_end()))
+                });
+                return Err(source.locate(ConfigError::key(&key, message)));
+            }
         }
         let mut config =
             Config::deserialize(toml::Value::Table(table)).map_err(|e| ConfigError {
                 key: None,
                 location: None,
-                message: e.message().to_string(),
+                message: humanise(e.message()),
             })?;
         let base = source
             .file
@@ -736,7 +742,7 @@ impl Config {
             } else {
                 Err(ConfigError::key(
                     key,
-                    format!("must be a positive number, got {v}"),
+                    format!("must be a positive number, got {}", shown(v)),
                 ))
             }
         }
@@ -746,7 +752,7 @@ impl Config {
             } else {
                 Err(ConfigError::key(
                     key,
-                    format!("must be zero or positive, got {v}"),
+                    format!("must be zero or positive, got {}", shown(v)),
                 ))
             }
         }
@@ -756,7 +762,7 @@ impl Config {
             } else {
                 Err(ConfigError::key(
                     key,
-                    format!("must be a finite number, got {v}"),
+                    format!("must be a finite number, got {}", shown(v)),
                 ))
             }
         }
@@ -765,7 +771,8 @@ impl Config {
                 return Err(ConfigError::key(
                     key,
                     format!(
-                        "must be a length or coordinate within ±{COORDINATE_LIMIT:e} m, got {v}"
+                        "must be a length or coordinate within ±{COORDINATE_LIMIT:e} m, got {}",
+                        shown(v)
                     ),
                 ));
             }
@@ -810,7 +817,7 @@ impl Config {
         if !(nu.is_finite() && nu > -1.0 && nu < 0.5) {
             return Err(ConfigError::key(
                 "material.poisson_ratio",
-                format!("must lie in (-1, 0.5), got {nu}"),
+                format!("must lie in (-1, 0.5), got {}", shown(nu)),
             ));
         }
         positive("material.toughness", m.toughness)?;
@@ -830,7 +837,8 @@ impl Config {
                 "thickness.floor",
                 format!(
                     "must not exceed the intact thickness thickness.value = {}, got {}",
-                    t.value, t.floor
+                    shown(t.value),
+                    shown(t.floor)
                 ),
             ));
         }
@@ -893,7 +901,8 @@ impl Config {
                     "loading.max",
                     format!(
                         "must be at least loading.start = {}, got {}",
-                        l.start, l.max
+                        shown(l.start),
+                        shown(l.max)
                     ),
                 ));
             }
@@ -1164,8 +1173,9 @@ impl Config {
                 return Err(ConfigError::key(
                     "mesh.fine_cell_size",
                     format!(
-                        "must be positive and at most mesh.cell_size = {}, got {fine}",
-                        m.cell_size
+                        "must be positive and at most mesh.cell_size = {}, got {}",
+                        shown(m.cell_size),
+                        shown(fine)
                     ),
                 ));
             }
@@ -1293,7 +1303,7 @@ impl Config {
                 {
                     return Err(ConfigError::key(
                         &key(name),
-                        format!("must be finite, got {v}"),
+                        format!("must be finite, got {}", shown(v)),
                     ));
                 }
             }
@@ -1379,10 +1389,234 @@ impl Config {
         Ok(())
     }
 
+    /// Settings that have no effect or are likely a mistake, each saying what will happen
+    /// instead (stderr and `summary.json`'s warnings). A key is reported when its value
+    /// differs from the default and the chosen kind does not read it.
+    pub fn warnings(&self) -> Vec<String> {
+        let t = &self.thickness;
+        let d = ThicknessConfig::default();
+        let kind = format!("{:?}", t.kind).to_lowercase();
+        let mut out = Vec::new();
+        let mut unused = |key: &str, used_by: &str| {
+            out.push(format!(
+                "`thickness.{key}` has no effect with thickness.kind = \"{kind}\" (only {used_by} reads it); the setting is ignored"
+            ));
+        };
+        if !t.segments.is_empty() && t.kind != ThicknessKind::Segments {
+            unused("segments", "kind = \"segments\"");
+        }
+        if t.kind != ThicknessKind::Line {
+            if t.height != d.height {
+                unused("height", "kind = \"line\"");
+            }
+            if t.angle != d.angle {
+                unused("angle", "kind = \"line\"");
+            }
+        }
+        if t.kind != ThicknessKind::Dfn {
+            if t.count != d.count {
+                unused("count", "kind = \"dfn\"");
+            }
+            if t.length_range != d.length_range {
+                unused("length_range", "kind = \"dfn\"");
+            }
+            if t.angle_range != d.angle_range {
+                unused("angle_range", "kind = \"dfn\"");
+            }
+        }
+        if t.kind == ThicknessKind::Dfn && t.count == 0 {
+            out.push(
+                "thickness.count = 0: the random network has no lines, so the floe is uniform"
+                    .to_string(),
+            );
+        }
+        // Thin-ice lines that miss the floe or are not thin.
+        let mut lines: Vec<(String, [f64; 2], [f64; 2], f64)> = Vec::new();
+        if t.kind == ThicknessKind::Line {
+            let c = self.line_center();
+            let (sin, cos) = t.angle.to_radians().sin_cos();
+            let half = 0.5 * self.line_length();
+            lines.push((
+                "the thin-ice line".to_string(),
+                [c[0] - half * cos, c[1] - half * sin],
+                [c[0] + half * cos, c[1] + half * sin],
+                t.height,
+            ));
+        }
+        if t.kind == ThicknessKind::Segments {
+            for (i, s) in t.segments.iter().enumerate() {
+                lines.push((format!("thickness.segments[{i}]"), s.a, s.b, s.height));
+            }
+        }
+        if let Ok(polygon) = self.floe_polygon() {
+            let c = self.line_center();
+            if t.kind == ThicknessKind::Line && !polygon.contains(c) {
+                out.push(format!(
+                    "thickness.center = [{}, {}] lies outside the floe: only the part of the line inside it thins the ice",
+                    shown(c[0]),
+                    shown(c[1])
+                ));
+            }
+            for (name, a, b, height) in &lines {
+                // Dense samples along the segment: a warning, so a miss of a sliver of the
+                // floe narrower than 1/1000 of the segment is acceptable.
+                let inside = (0..=1000).any(|k| {
+                    let f = k as f64 / 1000.0;
+                    polygon.contains([a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])])
+                });
+                if !inside {
+                    out.push(format!(
+                        "{name} from [{}, {}] to [{}, {}] lies entirely outside the floe: it thins no ice",
+                        shown(a[0]),
+                        shown(a[1]),
+                        shown(b[0]),
+                        shown(b[1])
+                    ));
+                }
+                if *height >= t.value {
+                    out.push(format!(
+                        "{name} has height {} m, not below the intact thickness thickness.value = {} m: it is not thin ice",
+                        shown(*height),
+                        shown(t.value)
+                    ));
+                }
+            }
+        }
+        out
+    }
+
     /// The configuration as TOML text (every key explicit after [`Config::resolve`]).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_else(|e| format!("# cannot serialise: {e}\n"))
     }
+}
+
+/// A number as a user writes it: plain decimals for ordinary magnitudes, the shortest
+/// exponent form otherwise (`1e308`, not 309 digits).
+pub fn shown(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e16).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// Serde's messages in the user's words: TOML types for Rust ones, and a "did you mean"
+/// for a misspelt key or value.
+fn humanise(message: &str) -> String {
+    let mut text = message.to_string();
+    for (rust, user) in [
+        ("expected usize", "expected a whole number of at least 0"),
+        ("expected u64", "expected a whole number of at least 0"),
+        ("expected u32", "expected a whole number of at least 0"),
+        ("expected i64", "expected a whole number"),
+        ("expected f64", "expected a number"),
+        ("expected a sequence", "expected an array"),
+        ("expected a map", "expected a table"),
+        (
+            "invalid length 3, expected fewer elements in array",
+            "expected 2 numbers, got 3",
+        ),
+    ] {
+        text = text.replace(rust, user);
+    }
+    // `expected struct MeshConfig` → `expected a table`.
+    while let Some(i) = text.find("expected struct ") {
+        let end = text[i + 16..]
+            .find(|c: char| !c.is_alphanumeric())
+            .map_or(text.len(), |e| i + 16 + e);
+        text.replace_range(i..end, "expected a table");
+    }
+    if let Some(suggestion) = did_you_mean(&text) {
+        text.push_str(&format!("; did you mean `{suggestion}`?"));
+    }
+    text
+}
+
+/// For "unknown field `nxx`, expected one of `kind`, `nx`, …" (or a variant), the closest
+/// expected name, when one is within a third of the word's length in edits.
+fn did_you_mean(message: &str) -> Option<String> {
+    let rest = message
+        .split_once("unknown field `")
+        .or_else(|| message.split_once("unknown variant `"))?
+        .1;
+    let (word, rest) = rest.split_once('`')?;
+    let candidates = rest.split_once("expected")?.1;
+    candidates
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .map(|c| (edit_distance(word, c), c))
+        .filter(|(d, _)| *d > 0 && *d <= (word.chars().count() / 3).max(1))
+        .min()
+        .map(|(_, c)| c.to_string())
+}
+
+/// Levenshtein distance between two words.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let next = (row[j + 1] + 1)
+                .min(row[j] + 1)
+                .min(diagonal + usize::from(ca != *cb));
+            diagonal = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}
+
+/// The dotted keys of every value in `table` (arrays of tables as one key each:
+/// `thickness.segments`).
+fn leaf_keys(table: &toml::Table) -> Vec<String> {
+    fn walk(prefix: &str, table: &toml::Table, out: &mut Vec<String>) {
+        for (k, v) in table {
+            let key = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            match v {
+                toml::Value::Table(t) => walk(&key, t, out),
+                _ => out.push(key),
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk("", table, &mut out);
+    out
+}
+
+/// The first key of `table` that cannot be read on its own, with the message, when the
+/// whole table cannot be read: each key alone in an otherwise empty configuration.
+fn blame_key(table: &toml::Table) -> Option<(String, String)> {
+    Config::deserialize(toml::Value::Table(table.clone())).err()?;
+    for key in leaf_keys(table) {
+        let mut alone = toml::Table::new();
+        let mut from = table;
+        let mut to = &mut alone;
+        let parts: Vec<&str> = key.split('.').collect();
+        for (i, part) in parts.iter().enumerate() {
+            let value = from.get(*part)?;
+            if i + 1 == parts.len() {
+                to.insert(part.to_string(), value.clone());
+            } else {
+                from = value.as_table()?;
+                to = to
+                    .entry(part.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                    .as_table_mut()?;
+            }
+        }
+        if let Err(e) = Config::deserialize(toml::Value::Table(alone)) {
+            return Some((key, humanise(e.message().trim_end())));
+        }
+    }
+    None
 }
 
 /// Applies one `KEY=VALUE` override to a TOML table. The value is read as a TOML value

@@ -528,16 +528,17 @@ impl Floe {
             anderson_depth: config.solver.anderson_depth,
         };
         let solver = Staggered::new(problem, options)?;
-        let mut setup_warnings = Vec::new();
+        let mut setup_warnings = config.warnings();
         let material = solver.material();
         let l = material.length_scale;
         if config.mesh.kind == MeshKind::Structured {
             let h = solver.mesh().cell_size();
             if h > l {
+                let cost = discrete_crack_cost(h, l, config.solver.phase_mass);
                 setup_warnings.push(format!(
                     "cell size {h} m exceeds the phase-field length scale {l} m: the crack band is \
-                     under-resolved and a crack costs more than G per metre (about 1.23 G at 5 m cells, \
-                     MODEL.md); refine mesh.nx and mesh.ny for converged crack energies"
+                     under-resolved and a crack costs about {cost:.2} G per metre instead of G \
+                     (MODEL.md); refine mesh.nx and mesh.ny for converged crack energies"
                 ));
             }
         } else {

@@ -218,3 +218,80 @@ fn report_survives_loads_near_the_largest_double() {
         assert!(!stats.contains("inf") && !stats.contains("NaN"), "{stats}");
     }
 }
+
+#[test]
+fn messages_name_the_key_in_the_users_words() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("floe.toml");
+    std::fs::write(
+        &file,
+        "[thickness]\nkind = \"dfn\"\nlength_range = [500, 1000, 1500]\n",
+    )
+    .unwrap();
+    let out = dir.path().join("o");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["run", "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        run_within(&args, Duration::from_secs(60))
+    };
+    // An over-long array: the file, line and key, also when an override follows.
+    let path = file.to_str().unwrap();
+    for extra in [&[path][..], &[path, "--set", "mesh.nx=10"]] {
+        let o = run(extra);
+        assert_input_error(
+            &o,
+            &["floe.toml line 3", "thickness.length_range", "2 numbers"],
+        );
+    }
+    let o = run(&["--set", "mesh.nx=-1"]);
+    assert_input_error(&o, &["mesh.nx", "whole number"]);
+    assert!(!stderr(&o).contains("usize"), "{}", stderr(&o));
+    let o = run(&["--set", "mesh=3"]);
+    assert_input_error(&o, &["expected a table"]);
+    assert!(!stderr(&o).contains("MeshConfig"), "{}", stderr(&o));
+    let o = run(&["--set", "loading.kind=tensoin"]);
+    assert_input_error(&o, &["did you mean `tension`"]);
+    std::fs::write(&file, "[mesh]\nnxx = 10\n").unwrap();
+    let o = run(&[path]);
+    assert_input_error(&o, &["did you mean `nx`"]);
+    let o = run(&["--set", "floe.width=1e308"]);
+    assert_input_error(&o, &["floe.width", "got 1e308"]);
+}
+
+#[test]
+fn settings_without_effect_are_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    for (setting, words) in [
+        (
+            &["thickness.height=0.3"][..],
+            "`thickness.height` has no effect",
+        ),
+        (
+            &["thickness.segments=[{a=[0,0],b=[1,1],height=0.1}]"],
+            "`thickness.segments` has no effect",
+        ),
+        (&["thickness.kind=dfn", "thickness.count=0"], "no lines"),
+        (
+            &["thickness.kind=line", "thickness.center=[5000,5000]"],
+            "entirely outside the floe",
+        ),
+        (
+            &["thickness.kind=line", "thickness.height=2"],
+            "not thin ice",
+        ),
+    ] {
+        let mut extra = vec!["--set", "loading.max=5000"];
+        for s in setting {
+            extra.extend(["--set", s]);
+        }
+        let o = run_tiny(&out, &extra);
+        assert!(o.status.success(), "{setting:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(words), "{setting:?}: {}", stderr(&o));
+        let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+        assert!(
+            summary.contains(words),
+            "{setting:?}: summary.json lacks the warning"
+        );
+    }
+}
