@@ -51,11 +51,27 @@ pub fn remove_earlier(dir: &Path, names: &[&str], what: &str) -> Result<(), Outp
 }
 
 /// Creates the output folder (and its parents) and checks that it can be written.
+/// The file system's root is refused: a run writes several files into its folder, which in
+/// `/` is certainly a mistake.
 pub fn prepare_dir(dir: &Path) -> Result<(), OutputError> {
     let fail = |e: std::io::Error| OutputError::Write {
         path: dir.to_path_buf(),
         message: e.to_string(),
     };
+    let refuse = |message: &str| OutputError::Write {
+        path: dir.to_path_buf(),
+        message: message.to_string(),
+    };
+    if std::path::absolute(dir).is_ok_and(|d| d.parent().is_none()) {
+        return Err(refuse(
+            "the root folder is no output folder (a run writes several files into it); name a folder such as --out out",
+        ));
+    }
+    if dir.exists() && !dir.is_dir() {
+        return Err(refuse(
+            "is a file, not a folder; name a folder for the outputs",
+        ));
+    }
     std::fs::create_dir_all(dir).map_err(fail)?;
     let probe = dir.join(".floecrack-write-test");
     std::fs::write(&probe, b"").map_err(fail)?;

@@ -28,12 +28,15 @@ pub enum ReportError {
     /// A finished file could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// Other bad input: a damaged `ensemble.json`, an output folder that is a file.
+    #[error("{0}")]
+    Input(String),
 }
 
 impl ReportError {
     /// Whether the error is the user's input (exit status 2).
     pub fn is_input(&self) -> bool {
-        matches!(self, ReportError::Table(_))
+        matches!(self, ReportError::Table(_) | ReportError::Input(_))
     }
 }
 
@@ -266,11 +269,14 @@ pub fn write_report(
 ) -> Result<ReportOutcome, ReportError> {
     let table = ResultsTable::read(&dir.join("results.csv"))?;
     let sweep = sweep.map(read_sweep).transpose()?;
-    let manifest = Manifest::read(dir).ok();
-    std::fs::create_dir_all(out).map_err(|e| ReportError::Write {
-        path: out.to_path_buf(),
-        message: e.to_string(),
-    })?;
+    // No manifest: a table from elsewhere, reported without provenance; a manifest that
+    // cannot be read is an error, not a silent `"ensemble": null`.
+    let manifest = if dir.join("ensemble.json").exists() {
+        Some(Manifest::read(dir).map_err(|e| ReportError::Input(e.to_string()))?)
+    } else {
+        None
+    };
+    crate::output::prepare_dir(out).map_err(|e| ReportError::Input(e.to_string()))?;
     let mut stats = statistics(&table);
     stats.ensemble = manifest.as_ref().map(|m| Provenance {
         seed: m.seed,

@@ -295,3 +295,152 @@ fn settings_without_effect_are_warned_about() {
         );
     }
 }
+
+/// A tiny ensemble of three floes in `dir/ens`.
+fn tiny_ensemble(dir: &Path) -> std::path::PathBuf {
+    let ens = dir.join("ens");
+    let o = floecrack([
+        "ensemble",
+        "--seed",
+        "1",
+        "--samples",
+        "3",
+        "--jobs",
+        "1",
+        "--quiet",
+        "--out",
+        ens.to_str().unwrap(),
+        "--set",
+        "mesh.nx=6",
+        "--set",
+        "mesh.ny=6",
+        "--set",
+        "loading.step=20000",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    ens
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_dir(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), target).unwrap();
+        }
+    }
+}
+
+#[test]
+fn damaged_ensemble_folders_are_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let ens = tiny_ensemble(dir.path());
+    let damaged = |name: &str, damage: &dyn Fn(&Path)| {
+        let copy = dir.path().join(name);
+        copy_dir(&ens, &copy);
+        damage(&copy);
+        copy
+    };
+    let out = dir.path().join("merged");
+    let merge = |input: &Path| {
+        floecrack([
+            "merge",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    // A record that is not UTF-8, in a merge and in a resume.
+    let binary = damaged("binary", &|d| {
+        std::fs::write(d.join("floes/000001.json"), b"\xff\xfe").unwrap()
+    });
+    assert_input_error(&merge(&binary), &["000001.json", "not a floe record"]);
+    let resume = floecrack([
+        "ensemble",
+        "--seed",
+        "1",
+        "--samples",
+        "3",
+        "--jobs",
+        "1",
+        "--quiet",
+        "--out",
+        binary.to_str().unwrap(),
+        "--set",
+        "mesh.nx=6",
+        "--set",
+        "mesh.ny=6",
+        "--set",
+        "loading.step=20000",
+    ]);
+    assert_input_error(&resume, &["000001.json"]);
+    let missing = damaged("missing", &|d| {
+        std::fs::remove_dir_all(d.join("floes")).unwrap()
+    });
+    assert_input_error(&merge(&missing), &["floes", "is missing"]);
+    let file = damaged("file", &|d| {
+        std::fs::remove_dir_all(d.join("floes")).unwrap();
+        std::fs::write(d.join("floes"), "").unwrap();
+    });
+    assert_input_error(&merge(&file), &["floes", "not a folder"]);
+    // Records floecrack cannot have written.
+    let negative = damaged("negative", &|d| {
+        let path = d.join("floes/000000.json");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut record: serde_json::Value = serde_json::from_str(&text).unwrap();
+        record["critical_load"] = serde_json::json!(-5.0);
+        record["fractured"] = serde_json::json!(true);
+        std::fs::write(&path, record.to_string()).unwrap();
+    });
+    assert_input_error(&merge(&negative), &["critical_load = -5"]);
+    let unbroken = damaged("unbroken", &|d| {
+        let path = d.join("floes/000000.json");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut record: serde_json::Value = serde_json::from_str(&text).unwrap();
+        record["critical_load"] = serde_json::json!(30000.0);
+        record["fractured"] = serde_json::json!(false);
+        std::fs::write(&path, record.to_string()).unwrap();
+    });
+    assert_input_error(&merge(&unbroken), &["fractured = false"]);
+    // The same in results.csv, for report; and a damaged manifest.
+    let table = damaged("table", &|d| {
+        let path = d.join("results.csv");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let header: Vec<&str> = lines[0].split(',').collect();
+        let load = header.iter().position(|c| *c == "critical_load").unwrap();
+        let mut fields: Vec<String> = lines[1].split(',').map(str::to_string).collect();
+        fields[load] = "30000".to_string();
+        lines[1] = fields.join(",");
+        std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    });
+    let report = |input: &Path, out: &Path| {
+        floecrack([
+            "report",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let rep = dir.path().join("rep");
+    assert_input_error(
+        &report(&table, &rep),
+        &["results.csv line 2", "fractured = false"],
+    );
+    let manifest = damaged("manifest", &|d| {
+        std::fs::write(d.join("ensemble.json"), "{").unwrap()
+    });
+    assert_input_error(&report(&manifest, &rep), &["ensemble.json"]);
+    let a_file = dir.path().join("a-file");
+    std::fs::write(&a_file, "").unwrap();
+    assert_input_error(&report(&ens, &a_file), &["a-file", "not a folder"]);
+    // The root folder is never an output folder.
+    assert_input_error(&report(&ens, Path::new("/")), &["root folder"]);
+    assert_input_error(
+        &floecrack(["merge", ens.to_str().unwrap(), "--out", "/"]),
+        &["root folder"],
+    );
+}

@@ -81,6 +81,36 @@ pub struct FloeResult {
     pub segments: Vec<SegmentRecord>,
 }
 
+impl FloeResult {
+    /// What makes the record one floecrack cannot have written, if anything: a critical load
+    /// that is negative or not finite, a critical load on a floe that did not break, a
+    /// thickness that is not positive and finite, a negative time.
+    pub fn implausible(&self) -> Option<String> {
+        if let Some(load) = self.critical_load {
+            if !(load.is_finite() && load >= 0.0) {
+                return Some(format!("critical_load = {load} is not a traction"));
+            }
+            if !self.fractured {
+                return Some(format!(
+                    "critical_load = {load} on a floe with fractured = false"
+                ));
+            }
+        }
+        for (name, v) in [
+            ("mean_thickness", self.mean_thickness),
+            ("min_thickness", self.min_thickness),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Some(format!("{name} = {v} is not a thickness"));
+            }
+        }
+        if !(self.seconds.is_finite() && self.seconds >= 0.0) {
+            return Some(format!("seconds = {} is not a duration", self.seconds));
+        }
+        None
+    }
+}
+
 /// Formats a float so that it reads back to the same value, in the fewest digits: plain
 /// decimals for ordinary magnitudes, exponent notation for very small or large ones.
 pub fn format_float(x: f64) -> String {
@@ -377,12 +407,35 @@ impl ResultsTable {
         };
         let mut seen = std::collections::HashSet::new();
         for (k, s) in samples.iter().enumerate() {
+            let error = |message: String| TableError {
+                path: path.to_path_buf(),
+                line: Some(table.rows[k].0),
+                message,
+            };
             if !seen.insert(*s) {
-                return Err(TableError {
-                    path: path.to_path_buf(),
-                    line: Some(table.rows[k].0),
-                    message: format!("sample {s} appears twice"),
-                });
+                return Err(error(format!("sample {s} appears twice")));
+            }
+            for (name, value) in [
+                ("critical_load", critical[k]),
+                (MOST_VERTICAL_COLUMN, most_vertical[k]),
+            ] {
+                if value.is_some_and(|l| l < 0.0) {
+                    return Err(error(format!(
+                        "column `{name}`: a critical load cannot be negative, got {}",
+                        format_float(value.unwrap_or_default())
+                    )));
+                }
+            }
+            if critical[k].is_some() && !fractured[k] {
+                return Err(error(
+                    "column `critical_load`: a load on a floe with fractured = false; floecrack records a critical load only for a floe that broke".to_string(),
+                ));
+            }
+            if thickness[k] <= 0.0 {
+                return Err(error(format!(
+                    "column `mean_thickness`: must be positive, got {}",
+                    format_float(thickness[k])
+                )));
             }
         }
         let rows = (0..table.len())

@@ -170,12 +170,7 @@ impl EnsembleDir {
         dir: &Path,
         manifest: &Manifest,
     ) -> Result<(EnsembleDir, BTreeMap<u64, FloeResult>), EnsembleError> {
-        std::fs::create_dir_all(dir).map_err(|e| {
-            EnsembleError::Argument(format!(
-                "cannot create the output folder {}: {e}",
-                dir.display()
-            ))
-        })?;
+        crate::output::prepare_dir(dir).map_err(|e| EnsembleError::Argument(e.to_string()))?;
         let lock_path = dir.join(".lock");
         let lock = File::options()
             .create(true)
@@ -287,6 +282,17 @@ fn read_records(
     clean: bool,
 ) -> Result<BTreeMap<u64, FloeResult>, EnsembleError> {
     let mut records = BTreeMap::new();
+    if !floes.is_dir() {
+        let dir = floes.parent().unwrap_or(floes);
+        return Err(EnsembleError::Corrupt {
+            path: floes.to_path_buf(),
+            message: if floes.exists() {
+                format!("is not a folder; is {} an ensemble folder?", dir.display())
+            } else {
+                format!("is missing; is {} an ensemble folder?", dir.display())
+            },
+        });
+    }
     let entries = std::fs::read_dir(floes).map_err(|e| EnsembleError::io(floes, e))?;
     for entry in entries {
         let entry = entry.map_err(|e| EnsembleError::io(floes, e))?;
@@ -307,12 +313,17 @@ fn read_records(
                 "not a floe record (floes/ holds only <sample>.json files); remove it".to_string(),
             ));
         };
-        let text = std::fs::read_to_string(&path).map_err(|e| EnsembleError::io(&path, e))?;
-        let record: FloeResult = serde_json::from_str(&text).map_err(|e| {
+        let bytes = std::fs::read(&path).map_err(|e| EnsembleError::io(&path, e))?;
+        let record: FloeResult = serde_json::from_slice(&bytes).map_err(|e| {
             corrupt(format!(
                 "not a floe record: {e}; remove it to recompute that floe"
             ))
         })?;
+        if let Some(problem) = record.implausible() {
+            return Err(corrupt(format!(
+                "not a record floecrack writes: {problem}; remove it to recompute that floe"
+            )));
+        }
         if stem.parse::<u64>().ok() != Some(record.sample) {
             return Err(corrupt(format!(
                 "holds sample {}, which does not match its file name",
