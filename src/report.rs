@@ -712,6 +712,8 @@ mod tests {
             sample,
             critical_load: load,
             fractured: load.is_some(),
+            fragments: None,
+            crack_length: None,
             mean_thickness: h,
             alpha,
             most_vertical_height: Some(h / 2.0),

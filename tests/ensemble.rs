@@ -100,13 +100,13 @@ fn results_do_not_depend_on_repetition_threads_or_shards() {
     let header = results.lines().next().unwrap();
     assert_eq!(
         header,
-        "sample,critical_load,fractured,mean_thickness,min_thickness,alpha,most_vertical_height,most_vertical_sin,iterations,seconds"
+        "sample,critical_load,fractured,fragments,crack_length,mean_thickness,min_thickness,alpha,most_vertical_height,most_vertical_sin,iterations,seconds"
     );
     // Random floes differ: not every floe has the same mean thickness.
     let thickness: std::collections::HashSet<&str> = results
         .lines()
         .skip(1)
-        .map(|l| l.split(',').nth(3).unwrap())
+        .map(|l| l.split(',').nth(5).unwrap())
         .collect();
     assert!(thickness.len() > 1, "{results}");
 
@@ -647,4 +647,58 @@ fn the_most_vertical_variant_equals_a_run_with_that_segment_alone() {
         record["most_vertical"]["critical_load"].as_f64(),
         Some(expected)
     );
+}
+
+/// A CSV column by name, as text.
+fn column<'a>(csv: &'a str, name: &str) -> Vec<&'a str> {
+    let mut lines = csv.lines();
+    let k = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no column {name}"));
+    lines.map(|l| l.split(',').nth(k).unwrap()).collect()
+}
+
+#[test]
+fn fragments_and_crack_lengths_are_recorded_per_floe() {
+    // The fragments test stops each floe when its crack separates it, so a broken floe has
+    // at least two pieces and a crack between them; one that holds is one piece.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fragments");
+    ok(ensemble(
+        &out,
+        &["--jobs", "2", "--set", "fracture.test=\"fragments\""],
+    ));
+    let results = read(&out.join("results.csv"));
+    let fractured = column(&results, "fractured");
+    let fragments = column(&results, "fragments");
+    let crack = column(&results, "crack_length");
+    assert!(fractured.contains(&"true"), "{results}");
+    for k in 0..fractured.len() {
+        let n: usize = fragments[k].parse().unwrap();
+        let length: f64 = crack[k].parse().unwrap();
+        if fractured[k] == "true" {
+            // A crack across the 1 km floe is at least ~1 km long; > 0 is all that holds
+            // for any floe (a crack may cut a corner), so assert that and a piece count.
+            assert!(n >= 2 && length > 0.0, "row {k}: {results}");
+        } else {
+            assert_eq!(n, 1, "row {k}: {results}");
+        }
+        // The record has the pieces' areas, which tile the 1 km × 1 km floe: their sum is
+        // its area up to the rounding of adding a few hundred triangle areas (1e-12).
+        let record: Value =
+            serde_json::from_str(&read(&out.join(format!("floes/{k:06}.json")))).unwrap();
+        let areas: Vec<f64> = record["fragment_areas"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|a| a.as_f64().unwrap())
+            .collect();
+        assert_eq!(areas.len(), n);
+        assert_eq!(record["fragments"].as_u64(), Some(n as u64));
+        let total: f64 = areas.iter().sum();
+        assert!((total - 1e6).abs() <= 1e-12 * 1e6, "{total}");
+    }
 }

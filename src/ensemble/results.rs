@@ -56,6 +56,20 @@ pub struct FloeResult {
     /// `loading.max` unbroken (or under displacement loading).
     pub critical_load: Option<f64>,
     pub fractured: bool,
+    /// The number of pieces of the floe's final state ([`crate::post::fragments`]): 1 for a
+    /// floe that did not break. `None` in a record written by a floecrack from before the
+    /// column (its `results.csv` field is empty).
+    #[serde(default)]
+    pub fragments: Option<usize>,
+    /// The total length of the cracks of the final state, m: the interfaces between the
+    /// pieces and the cracks that stop inside the floe; 0 for a floe without damage below
+    /// the phase threshold. `None` in an older record, like `fragments`.
+    #[serde(default)]
+    pub crack_length: Option<f64>,
+    /// The pieces' areas, m², in the order of [`crate::post::fragments::Fragments::pieces`]
+    /// (they tile the floe: their sum is its area); empty in an older record.
+    #[serde(default)]
+    pub fragment_areas: Vec<f64>,
     /// ∫h/|Ω|, m.
     pub mean_thickness: f64,
     /// Smallest nodal thickness, m.
@@ -98,10 +112,12 @@ fn optional(x: Option<f64>) -> String {
 
 /// The columns of `results.csv`, in order; `critical_load_most_vertical` follows with
 /// `--variant most-vertical`.
-pub const RESULT_COLUMNS: [&str; 10] = [
+pub const RESULT_COLUMNS: [&str; 12] = [
     "sample",
     "critical_load",
     "fractured",
+    "fragments",
+    "crack_length",
     "mean_thickness",
     "min_thickness",
     "alpha",
@@ -128,10 +144,12 @@ pub fn results_csv<'a>(
     for r in results {
         let _ = write!(
             out,
-            "{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
             r.sample,
             optional(r.critical_load),
             r.fractured,
+            r.fragments.map(|n| n.to_string()).unwrap_or_default(),
+            optional(r.crack_length),
             format_float(r.mean_thickness),
             format_float(r.min_thickness),
             format_float(r.alpha),
@@ -323,6 +341,23 @@ impl CsvTable {
             .collect()
     }
 
+    /// Column `name` as whole numbers; an empty field is `None`.
+    pub fn optional_integers(&self, name: &str) -> Result<Vec<Option<u64>>, TableError> {
+        let c = self.index(name)?;
+        (0..self.rows.len())
+            .map(|r| {
+                let v = &self.rows[r].1[c];
+                if v.is_empty() {
+                    Ok(None)
+                } else {
+                    v.parse::<u64>()
+                        .map(Some)
+                        .map_err(|_| self.field_error(r, name, "a whole number"))
+                }
+            })
+            .collect()
+    }
+
     /// Column `name` as whole numbers.
     pub fn integers(&self, name: &str) -> Result<Vec<u64>, TableError> {
         let c = self.index(name)?;
@@ -343,6 +378,11 @@ pub struct ResultRow {
     /// N/m; `None` for an unbroken floe.
     pub critical_load: Option<f64>,
     pub fractured: bool,
+    /// The pieces of the final state; `None` when the table has no `fragments` column (an
+    /// older floecrack) or the field is empty.
+    pub fragments: Option<u64>,
+    /// Total crack length, m; `None` like `fragments`.
+    pub crack_length: Option<f64>,
     pub mean_thickness: f64,
     pub alpha: f64,
     pub most_vertical_height: Option<f64>,
@@ -366,6 +406,17 @@ impl ResultsTable {
         let samples = table.integers("sample")?;
         let critical = table.optional_floats("critical_load")?;
         let fractured = table.booleans("fractured")?;
+        // Tables written before the fragment columns are read with them unknown.
+        let fragments = if table.has_column("fragments") {
+            table.optional_integers("fragments")?
+        } else {
+            vec![None; table.len()]
+        };
+        let crack_length = if table.has_column("crack_length") {
+            table.optional_floats("crack_length")?
+        } else {
+            vec![None; table.len()]
+        };
         let thickness = table.floats("mean_thickness")?;
         let alpha = table.floats("alpha")?;
         let height = table.optional_floats("most_vertical_height")?;
@@ -390,6 +441,8 @@ impl ResultsTable {
                 sample: samples[k],
                 critical_load: critical[k],
                 fractured: fractured[k],
+                fragments: fragments[k],
+                crack_length: crack_length[k],
                 mean_thickness: thickness[k],
                 alpha: alpha[k],
                 most_vertical_height: height[k],
@@ -412,6 +465,13 @@ mod tests {
             sample,
             critical_load: critical,
             fractured: critical.is_some(),
+            fragments: Some(if critical.is_some() { 2 } else { 1 }),
+            crack_length: Some(if critical.is_some() { 1000.0 } else { 0.0 }),
+            fragment_areas: if critical.is_some() {
+                vec![4e5, 6e5]
+            } else {
+                vec![1e6]
+            },
             mean_thickness: 0.9123456789012345,
             min_thickness: 1e-3,
             alpha: 0.1 + 0.2,
@@ -467,15 +527,15 @@ mod tests {
         let mut lines = text.lines();
         assert_eq!(
             lines.next().unwrap(),
-            "sample,critical_load,fractured,mean_thickness,min_thickness,alpha,most_vertical_height,most_vertical_sin,iterations,seconds"
+            "sample,critical_load,fractured,fragments,crack_length,mean_thickness,min_thickness,alpha,most_vertical_height,most_vertical_sin,iterations,seconds"
         );
         assert_eq!(
             lines.next().unwrap(),
-            "0,45000,true,0.9123456789012345,0.001,0.30000000000000004,0.25,0.99,120,1.5"
+            "0,45000,true,2,1000,0.9123456789012345,0.001,0.30000000000000004,0.25,0.99,120,1.5"
         );
         assert_eq!(
             lines.next().unwrap(),
-            "1,,false,0.9123456789012345,0.001,0.30000000000000004,0.25,0.99,120,1.5"
+            "1,,false,1,0,0.9123456789012345,0.001,0.30000000000000004,0.25,0.99,120,1.5"
         );
         let dir = std::env::temp_dir().join(format!("floecrack-results-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
@@ -486,6 +546,8 @@ mod tests {
         assert_eq!(table.rows[0].critical_load, Some(45000.0));
         assert_eq!(table.rows[1].critical_load, None);
         assert_eq!(table.rows[0].alpha, 0.1 + 0.2);
+        assert_eq!(table.rows[0].fragments, Some(2));
+        assert_eq!(table.rows[1].crack_length, Some(0.0));
         assert!(!table.has_most_vertical);
         let segments = segments_csv(&rows);
         assert_eq!(
@@ -496,12 +558,52 @@ mod tests {
         let e = ResultsTable::read(&path).unwrap_err();
         assert_eq!(e.line, Some(2));
         assert!(e.message.contains("critical_load"), "{e}");
-        std::fs::write(&path, text.replace("1,,false", "0,,false")).unwrap();
+        std::fs::write(&path, text.replace("1,,false,1", "0,,false,1")).unwrap();
         let e = ResultsTable::read(&path).unwrap_err();
         assert!(e.message.contains("twice"), "{e}");
         std::fs::write(&path, "sample,critical_load\n1,2\n").unwrap();
         let e = ResultsTable::read(&path).unwrap_err();
         assert!(e.message.contains("fractured"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn records_and_tables_from_before_the_fragment_columns_are_read_with_them_unknown() {
+        let r = result(4, Some(45000.0));
+        let mut json: serde_json::Value = serde_json::to_value(&r).unwrap();
+        let object = json.as_object_mut().unwrap();
+        for key in ["fragments", "crack_length", "fragment_areas"] {
+            assert!(object.remove(key).is_some(), "{key}");
+        }
+        let back: FloeResult = serde_json::from_value(json).unwrap();
+        assert_eq!(back.fragments, None);
+        assert_eq!(back.crack_length, None);
+        assert!(back.fragment_areas.is_empty());
+        // Its row has empty fragment fields, which the reader takes as unknown.
+        let text = results_csv([&back], false);
+        assert!(
+            text.lines().nth(1).unwrap().starts_with("4,45000,true,,,"),
+            "{text}"
+        );
+        let dir = std::env::temp_dir().join(format!("floecrack-old-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("results.csv");
+        std::fs::write(&path, &text).unwrap();
+        let table = ResultsTable::read(&path).unwrap();
+        assert_eq!(table.rows[0].fragments, None);
+        assert_eq!(table.rows[0].crack_length, None);
+        // A table without the columns at all (docs/paper-study/results.csv).
+        std::fs::write(
+            &path,
+            "sample,critical_load,fractured,mean_thickness,min_thickness,alpha,most_vertical_height,most_vertical_sin,iterations,seconds\n0,45000,true,0.9,0.001,0.3,0.25,0.99,120,1.5\n",
+        )
+        .unwrap();
+        let table = ResultsTable::read(&path).unwrap();
+        assert_eq!(table.rows[0].critical_load, Some(45000.0));
+        assert_eq!(table.rows[0].fragments, None);
+        std::fs::write(&path, text.replace("4,45000,true,,", "4,45000,true,two,")).unwrap();
+        let e = ResultsTable::read(&path).unwrap_err();
+        assert!(e.message.contains("fragments"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

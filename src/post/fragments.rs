@@ -7,8 +7,10 @@
 //! component (a breadth-first search over the neighbours, from all intact triangles at once),
 //! so the fragments tile the floe exactly and the interfaces between them run along the middle
 //! of the crack band by construction: the search splits the band evenly. A crack that does not
-//! separate (it stops inside the floe, the intact ice connects around it) is no interface and
-//! is not reported.
+//! separate (it stops inside the floe, the intact ice connects around it) is no interface; it
+//! is reported as a crack inside one fragment ([`Crack::fragments`] names that fragment twice)
+//! when its band, a connected set of broken triangles all in one fragment, is elongated (see
+//! [`internal_cracks`]).
 
 use std::collections::BTreeMap;
 
@@ -104,7 +106,8 @@ pub struct Crack {
     /// Mean orientation of the segments, degrees in [0, 180) counter-clockwise from the x
     /// axis: the doubled-angle average weighted by length, so 0° and 180° agree.
     pub orientation_deg: f64,
-    /// The two fragments it separates, the lower index first.
+    /// The two fragments it separates, the lower index first; the same fragment twice for a
+    /// crack that stops inside it and separates nothing.
     pub fragments: [usize; 2],
 }
 
@@ -214,7 +217,8 @@ pub fn fragments(
             rings,
         });
     }
-    let cracks = outline.cracks(mesh, &label);
+    let mut cracks = outline.cracks(mesh, &label);
+    cracks.extend(internal_cracks(mesh, elements, s, options, &label));
     Fragments {
         triangle_fragment: label,
         pieces,
@@ -274,6 +278,119 @@ pub fn geojson(fragments: &Fragments, parent: Option<&serde_json::Value>) -> ser
         }));
     }
     json!({ "type": "FeatureCollection", "features": features })
+}
+
+/// The cracks that stop inside a fragment: each edge-connected set of broken triangles (the
+/// smallest nodal s below the threshold) that lies in one fragment, borders intact ice and is
+/// elongated (length² ≥ 2 × its area, i.e. at least twice as long as it is wide: a damaged
+/// spot at a corner or load is not a crack). The polyline is the band's centre line: the
+/// band's triangles binned along its principal axis (bins of two mean cell sizes), one point
+/// per bin at the bin's area-weighted centroid, the two ends moved along the axis to the
+/// outermost triangles' centroids. Its length is the broken band's, so it
+/// exceeds the crack's by up to about the band's half-width at each tip, and it follows a
+/// curved crack only where the crack runs monotonically along the principal axis.
+fn internal_cracks(
+    mesh: &Mesh,
+    elements: &Elements,
+    s: &[f64],
+    options: &FragmentOptions,
+    label: &[usize],
+) -> Vec<Crack> {
+    let nodes = mesh.nodes();
+    let triangles = mesh.triangles();
+    let broken: Vec<bool> = triangles
+        .iter()
+        .map(|tri| tri.iter().any(|&n| s[n] < options.phase_threshold))
+        .collect();
+    let mut seen = vec![false; triangles.len()];
+    let mut cracks = Vec::new();
+    for seed in 0..triangles.len() {
+        if !broken[seed] || seen[seed] {
+            continue;
+        }
+        seen[seed] = true;
+        let mut band = vec![seed];
+        let mut stack = vec![seed];
+        let (mut one_fragment, mut borders_intact) = (true, false);
+        while let Some(t) = stack.pop() {
+            for k in 0..3 {
+                let Some(m) = neighbour(mesh, t, k) else {
+                    continue;
+                };
+                if !broken[m] {
+                    borders_intact = true;
+                } else if !seen[m] {
+                    seen[m] = true;
+                    one_fragment &= label[m] == label[seed];
+                    band.push(m);
+                    stack.push(m);
+                }
+            }
+        }
+        if !one_fragment || !borders_intact {
+            continue;
+        }
+        band.sort_unstable();
+        let area: f64 = band.iter().map(|&t| elements.area[t]).sum();
+        let centre = |t: usize| triangle_centroid(nodes, triangles[t]);
+        let mut mean = [0.0; 2];
+        for &t in &band {
+            let c = centre(t);
+            mean[0] += elements.area[t] * c[0] / area;
+            mean[1] += elements.area[t] * c[1] / area;
+        }
+        let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
+        for &t in &band {
+            let c = centre(t);
+            let (dx, dy) = (c[0] - mean[0], c[1] - mean[1]);
+            sxx += elements.area[t] * dx * dx;
+            syy += elements.area[t] * dy * dy;
+            sxy += elements.area[t] * dx * dy;
+        }
+        let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+        let axis = [angle.cos(), angle.sin()];
+        let along = |p: [f64; 2]| (p[0] - mean[0]) * axis[0] + (p[1] - mean[1]) * axis[1];
+        let (lo, hi) = band
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &t| {
+                let a = along(centre(t));
+                (lo.min(a), hi.max(a))
+            });
+        let bin = 2.0 * (area / band.len() as f64).sqrt();
+        let count = (((hi - lo) / bin).floor() as usize + 1).max(1);
+        let mut bins = vec![([0.0; 2], 0.0); count];
+        for &t in &band {
+            let c = centre(t);
+            let k = (((along(c) - lo) / bin) as usize).min(count - 1);
+            let (sum, weight) = &mut bins[k];
+            sum[0] += elements.area[t] * c[0];
+            sum[1] += elements.area[t] * c[1];
+            *weight += elements.area[t];
+        }
+        let mut points: Vec<[f64; 2]> = bins
+            .iter()
+            .filter(|(_, w)| *w > 0.0)
+            .map(|(sum, w)| [sum[0] / w, sum[1] / w])
+            .collect();
+        if points.len() < 2 {
+            continue;
+        }
+        // The ends moved along the axis to the outermost triangles of the band.
+        let last = points.len() - 1;
+        for (i, to) in [(0, lo), (last, hi)] {
+            let shift = to - along(points[i]);
+            points[i] = [
+                points[i][0] + shift * axis[0],
+                points[i][1] + shift * axis[1],
+            ];
+        }
+        let f = label[seed];
+        let c = crack(points, false, [f, f]);
+        if c.length * c.length >= 2.0 * area {
+            cracks.push(c);
+        }
+    }
+    cracks
 }
 
 fn triangle_centroid(nodes: &[[f64; 2]], tri: [usize; 3]) -> [f64; 2] {
@@ -912,10 +1029,37 @@ mod tests {
             }
         });
         let f = split(&s, &FragmentOptions::default());
-        // The intact ice connects around the crack's ends: one piece, and no interface.
+        // The intact ice connects around the crack's ends: one piece, and no interface, but
+        // one crack inside the piece along x = 100 m, 30 m < y < 70 m.
         assert_eq!(f.pieces.len(), 1);
-        assert!(f.cracks.is_empty());
         assert!((f.pieces[0].area - 20_000.0).abs() <= 1e-12 * 20_000.0);
+        assert_eq!(f.cracks.len(), 1, "{:?}", f.cracks);
+        let c = &f.cracks[0];
+        assert!(!c.spans);
+        assert_eq!(c.fragments, [0, 0]);
+        // The broken triangles touch the crack's nodes, so the band reaches one 5 m cell past
+        // each tip and its outermost centroids lie within that cell: the length is the true
+        // 40 m plus at most a cell at each end. The centre line is the line x = 100 m (the
+        // band is symmetric about it up to the diagonals' direction, a third of a cell), so
+        // over its 40 m or more it leans by at most atan(2 · 5/3 / 40) ≈ 4.8°.
+        assert!((40.0..=50.0).contains(&c.length), "{}", c.length);
+        assert!(
+            (c.orientation_deg - 90.0).abs() < 4.8,
+            "{}",
+            c.orientation_deg
+        );
+        for p in &c.points {
+            assert!((p[0] - 100.0).abs() <= 5.0 / 3.0, "{p:?}");
+        }
+        // A damaged spot as wide as it is long is no crack.
+        let spot = field(&mesh, |x| {
+            if (x[0] - 100.0).abs() <= 5.0 && (x[1] - 50.0).abs() <= 5.0 {
+                0.0
+            } else {
+                1.0
+            }
+        });
+        assert!(split(&spot, &FragmentOptions::default()).cracks.is_empty());
     }
 
     /// A broken band 80 m < x < 120 m with an intact 10 m × 10 m island in its middle.
