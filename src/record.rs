@@ -116,7 +116,7 @@ pub fn run_recorded(
     if config.loading.kind == LoadingKind::TractionRamp {
         figures::write_ramp_png(&dir.join("ramp.png"), &report, &picture.thickness_model)?;
     }
-    if report.fractured || report.fragments.count > 1 {
+    if report.fractured || report.fragments.count > 1 || !report.fragments.cracks.is_empty() {
         // The pieces and cracks in the floe's own frame (a GeoJSON floe's coordinates).
         let pieces = floe.fragments();
         let mut text =

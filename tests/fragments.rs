@@ -130,3 +130,86 @@ fn a_floe_in_two_pieces_under_displacement_control_is_not_broken_by_the_papers_t
     let length = number(&cracks[0]["length"]);
     assert!((200.0..220.0).contains(&length), "{length}");
 }
+
+/// Whether `p` lies inside the GeoJSON polygon `rings` (outer ring and holes, closed), by
+/// the even–odd rule.
+fn inside(rings: &[Value], p: [f64; 2]) -> bool {
+    let mut odd = false;
+    for ring in rings {
+        let points: Vec<[f64; 2]> = ring
+            .as_array()
+            .expect("a ring")
+            .iter()
+            .map(|q| [number(&q[0]), number(&q[1])])
+            .collect();
+        for w in points.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            if (a[1] > p[1]) != (b[1] > p[1]) {
+                let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+                if p[0] < x {
+                    odd = !odd;
+                }
+            }
+        }
+    }
+    odd
+}
+
+#[test]
+#[ignore = "the paper's 200 × 200 mesh: about 50 s on 2 cores"]
+fn the_shear_gallery_floes_break_into_the_pieces_the_pictures_show() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let out = dir.path().join("shear");
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/paper-shear.toml");
+    let r = floecrack(&[
+        "gallery",
+        example.to_str().expect("UTF-8"),
+        "--seeds",
+        "1,2,3,4",
+        "--fields",
+        "none",
+        "--quiet",
+        "--out",
+        out.to_str().expect("UTF-8"),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    // docs/gallery-shear.png: floe 1 in three pieces (a crack along its long diagonal line
+    // and one from there to the bottom edge), floes 2 to 4 in two.
+    for (seed, pieces) in [(1, 3), (2, 2), (3, 2), (4, 2)] {
+        let folder = out.join(format!("seed-{seed}"));
+        let text = std::fs::read_to_string(folder.join("fragments.geojson")).expect("GeoJSON");
+        let geo: Value = serde_json::from_str(&text).expect("JSON");
+        let polygons: Vec<&Value> = geo["features"]
+            .as_array()
+            .expect("features")
+            .iter()
+            .filter(|f| f["geometry"]["type"] == "Polygon")
+            .collect();
+        assert_eq!(polygons.len(), pieces, "seed {seed}");
+        // The pieces tile the 1 km² floe: their areas are sums of its triangles' areas, so
+        // they add up to it to round-off (1e-12 relative for 80 000 terms).
+        let total: f64 = polygons
+            .iter()
+            .map(|f| number(&f["properties"]["area"]))
+            .sum();
+        assert!((total - 1e6).abs() <= 1e-12 * 1e6, "seed {seed}: {total}");
+        // And their outlines do not overlap or leave gaps: every point of a 1 km grid of
+        // 99 × 99 points, offset so that none lies on a mesh line (5 m) or a simplified
+        // outline's vertex, is inside exactly one piece.
+        for i in 0..99 {
+            for j in 0..99 {
+                let p = [7.3 + 10.1 * i as f64, 6.7 + 10.1 * j as f64];
+                let n = polygons
+                    .iter()
+                    .filter(|f| {
+                        inside(
+                            f["geometry"]["coordinates"].as_array().expect("rings"),
+                            p,
+                        )
+                    })
+                    .count();
+                assert_eq!(n, 1, "seed {seed}: {p:?} is in {n} pieces");
+            }
+        }
+    }
+}
