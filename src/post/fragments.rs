@@ -282,8 +282,9 @@ pub fn geojson(fragments: &Fragments, parent: Option<&serde_json::Value>) -> ser
 
 /// The cracks that stop inside a fragment: each edge-connected set of broken triangles (the
 /// smallest nodal s below the threshold) that lies in one fragment, borders intact ice and is
-/// elongated (length² ≥ 2 × its area, i.e. at least twice as long as it is wide: a damaged
-/// spot at a corner or load is not a crack). The polyline is the band's centre line: the
+/// elongated (at least three times as long as it is wide, by its principal second moments:
+/// a damaged spot at a corner or load, or a ring of crushed ice along the boundary, is not a
+/// crack). The polyline is the band's centre line: the
 /// band's triangles binned along its principal axis (bins of two mean cell sizes), one point
 /// per bin at the bin's area-weighted centroid, the two ends moved along the axis to the
 /// outermost triangles' centroids. Its length is the broken band's, so it
@@ -347,6 +348,14 @@ fn internal_cracks(
             syy += elements.area[t] * dy * dy;
             sxy += elements.area[t] * dx * dy;
         }
+        // Elongated: the principal second moments of a band of length L and width w are in
+        // the ratio (L/w)², so L ≥ 3w asks for a ratio of 9; a spot (ratio 1) or a ring of
+        // crushed ice along the boundary (the ratio of the floe's own extents) is no crack.
+        let half_sum = 0.5 * (sxx + syy);
+        let root = (0.25 * (sxx - syy).powi(2) + sxy * sxy).sqrt();
+        if half_sum + root < 9.0 * (half_sum - root) {
+            continue;
+        }
         let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
         let axis = [angle.cos(), angle.sin()];
         let along = |p: [f64; 2]| (p[0] - mean[0]) * axis[0] + (p[1] - mean[1]) * axis[1];
@@ -385,10 +394,7 @@ fn internal_cracks(
             ];
         }
         let f = label[seed];
-        let c = crack(points, false, [f, f]);
-        if c.length * c.length >= 2.0 * area {
-            cracks.push(c);
-        }
+        cracks.push(crack(points, false, [f, f]));
     }
     cracks
 }
