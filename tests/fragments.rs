@@ -80,8 +80,15 @@ fn a_crack_that_stops_inside_the_floe_is_one_piece_and_a_crack_that_does_not_spa
     let v = run(Some(&config), &[], &dir.path().join("out"));
     // The displacements are millimetres, so the paper's test (max |u| > 1 m) never holds.
     assert_eq!(v["fractured"], Value::Bool(false), "{v}");
-    let last = v["steps"].as_array().expect("steps").last().expect("a step");
-    assert!(number(&last["min_phase"]) < 0.0, "a crack has formed: {last}");
+    let last = v["steps"]
+        .as_array()
+        .expect("steps")
+        .last()
+        .expect("a step");
+    assert!(
+        number(&last["min_phase"]) < 0.0,
+        "a crack has formed: {last}"
+    );
     assert_eq!(last["converged"], Value::Bool(true));
     let f = &v["fragments"];
     // One piece, the whole floe (a sum of triangle areas: exact to round-off).
@@ -201,12 +208,7 @@ fn the_shear_gallery_floes_break_into_the_pieces_the_pictures_show() {
                 let p = [7.3 + 10.1 * i as f64, 6.7 + 10.1 * j as f64];
                 let n = polygons
                     .iter()
-                    .filter(|f| {
-                        inside(
-                            f["geometry"]["coordinates"].as_array().expect("rings"),
-                            p,
-                        )
-                    })
+                    .filter(|f| inside(f["geometry"]["coordinates"].as_array().expect("rings"), p))
                     .count();
                 assert_eq!(n, 1, "seed {seed}: {p:?} is in {n} pieces");
             }
