@@ -222,6 +222,22 @@ impl SpdSystem {
         }
     }
 
+    /// y = |A| x (every entry by its absolute value), from the stored lower triangle: with
+    /// x > 0, max_i y_i / x_i bounds the largest eigenvalue of A (Gershgorin, scaled).
+    pub fn multiply_abs(&self, x: &[f64], y: &mut [f64]) {
+        y.iter_mut().for_each(|v| *v = 0.0);
+        for c in 0..self.n {
+            for k in self.col_ptr[c]..self.col_ptr[c + 1] {
+                let r = self.row_idx[k];
+                let v = self.values[k].abs();
+                y[r] += v * x[c];
+                if r != c {
+                    y[c] += v * x[r];
+                }
+            }
+        }
+    }
+
     /// y = A x, from the stored lower triangle.
     pub fn multiply(&self, x: &[f64], y: &mut [f64]) {
         y.iter_mut().for_each(|v| *v = 0.0);

@@ -10,6 +10,7 @@
 //! right-hand side, [`crate::fem::dofs`]), so both systems stay symmetric positive definite.
 
 pub mod anderson;
+pub mod bounded;
 pub mod elasticity;
 pub mod phase;
 
