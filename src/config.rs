@@ -6,11 +6,11 @@
 //! [`Config::resolve`] every optional field holds the value the run will use, so writing the
 //! resolved configuration back out reproduces the run exactly.
 
-pub use crate::material::{Lame, PsiForm};
+pub use crate::material::{FractureModel, Lame, PsiForm, ToughnessScaling};
 pub use crate::mesh::Diagonal;
 pub use crate::problem::{PhaseBoundary, PhaseMass, Support};
 pub use crate::protocols::{Search, StartFrom};
-pub use crate::solver::{Acceleration, ElasticitySolver, PhaseSolver};
+pub use crate::solver::{Acceleration, ElasticitySolver, Irreversibility, PhaseSolver};
 pub use crate::thickness::Sampling;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -266,6 +266,12 @@ pub struct MaterialConfig {
     pub psi: PsiForm,
     /// ρ in kg/m³ (free floes' rigid-body inertia, fragment masses).
     pub density: f64,
+    /// The crack-surface energy: `at2` (the paper's) or `at1` (an elastic stage).
+    pub model: FractureModel,
+    /// `none` (G everywhere) or `thickness` (G·h/h_ref).
+    pub toughness_scaling: ToughnessScaling,
+    /// h_ref of `toughness_scaling = "thickness"`, m.
+    pub reference_thickness: f64,
 }
 
 impl Default for MaterialConfig {
@@ -280,6 +286,9 @@ impl Default for MaterialConfig {
             lame: Lame::Paper,
             psi: PsiForm::Consistent,
             density: ICE_DENSITY,
+            model: FractureModel::At2,
+            toughness_scaling: ToughnessScaling::None,
+            reference_thickness: 1.0,
         }
     }
 }
@@ -294,6 +303,9 @@ impl From<&MaterialConfig> for crate::material::Material {
         material.residual_stiffness = m.residual_stiffness;
         material.psi = m.psi;
         material.density = m.density;
+        material.model = m.model;
+        material.toughness_scaling = m.toughness_scaling;
+        material.reference_thickness = m.reference_thickness;
         material
     }
 }
@@ -484,6 +496,9 @@ pub struct SolverConfig {
     pub acceleration: Acceleration,
     /// Anderson acceleration: the number of past iterations it combines.
     pub anderson_depth: usize,
+    /// `none` (the paper: s heals), `history` (max of the driving energy) or `bound`
+    /// (s ≤ s of the last accepted step).
+    pub irreversibility: Irreversibility,
 }
 
 impl Default for SolverConfig {
@@ -502,6 +517,7 @@ impl Default for SolverConfig {
             phase_solver: solver.phase,
             acceleration: solver.acceleration,
             anderson_depth: solver.anderson_depth,
+            irreversibility: solver.irreversibility,
         }
     }
 }
@@ -793,6 +809,7 @@ impl Config {
         }
         positive("material.toughness", m.toughness)?;
         positive("material.length_scale", m.length_scale)?;
+        positive("material.reference_thickness", m.reference_thickness)?;
         positive("material.residual_stiffness", m.residual_stiffness)?;
         if m.residual_stiffness >= 1.0 {
             return Err(ConfigError::key(

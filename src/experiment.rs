@@ -5,7 +5,7 @@
 
 use crate::config::{Config, FloeShape, LoadKind, LoadingKind, MeshKind, RightEdge, ThicknessKind};
 use crate::fem::Elements;
-use crate::material::Material;
+use crate::material::{FractureModel, Material};
 use crate::mesh::Mesh;
 use crate::mesh::{MeshOptions, RefinementZone};
 use crate::mesh::{MeshQuality, Patch, gmsh};
@@ -526,6 +526,7 @@ impl Floe {
             phase: config.solver.phase_solver,
             acceleration: config.solver.acceleration,
             anderson_depth: config.solver.anderson_depth,
+            irreversibility: config.solver.irreversibility,
         };
         let solver = Staggered::new(problem, options)?;
         let mut setup_warnings = Vec::new();
@@ -534,9 +535,15 @@ impl Floe {
         if config.mesh.kind == MeshKind::Structured {
             let h = solver.mesh().cell_size();
             if h > l {
+                // The quoted cost is AT2's (MODEL.md, Reference values); AT1's band is
+                // under-resolved as well, at a cost not computed here.
+                let cost = match material.model {
+                    FractureModel::At2 => "about 1.23 G at 5 m cells".to_string(),
+                    FractureModel::At1 => "for AT1 not quantified".to_string(),
+                };
                 setup_warnings.push(format!(
                     "cell size {h} m exceeds the phase-field length scale {l} m: the crack band is \
-                     under-resolved and a crack costs more than G per metre (about 1.23 G at 5 m cells, \
+                     under-resolved and a crack costs more than G per metre ({cost}, \
                      MODEL.md); refine mesh.nx and mesh.ny for converged crack energies"
                 ));
             }
@@ -545,7 +552,13 @@ impl Floe {
             let h = band_cell_size(solver.mesh(), &thickness)
                 .unwrap_or_else(|| solver.mesh().cell_size());
             if h > l {
-                let cost = discrete_crack_cost(h, l, config.solver.phase_mass);
+                let cost = match material.model {
+                    FractureModel::At2 => format!(
+                        "about {:.2} G",
+                        discrete_crack_cost(h, l, config.solver.phase_mass)
+                    ),
+                    FractureModel::At1 => "more than G (AT1; not quantified)".to_string(),
+                };
                 let hint = match config.mesh.kind {
                     MeshKind::Gmsh => "mesh the file finer where the crack runs".to_string(),
                     _ => format!(
@@ -555,7 +568,7 @@ impl Floe {
                 };
                 setup_warnings.push(format!(
                     "cells of {h:.3} m where the crack can run exceed the phase-field length scale {l} m: \
-                     the crack band is under-resolved and a crack costs about {cost:.2} G per metre there \
+                     the crack band is under-resolved and a crack costs {cost} per metre there \
                      instead of G (MODEL.md); {hint} for converged crack energies"
                 ));
             }
@@ -619,6 +632,13 @@ impl Floe {
             s.material().density,
             &self.fragment_options(),
         )
+    }
+
+    /// The elastic check of the floe ([`protocols::check_elastic`]): the intact floe at
+    /// load factor 1 and its AT1 onset ratio, without a staggered solve.
+    pub fn check_elastic(&mut self) -> Result<post::OnsetCheck, SolverError> {
+        self.final_fragments = None;
+        protocols::check_elastic(&mut self.solver)
     }
 
     /// The weights of the force reported as each step's `reaction`.
@@ -795,8 +815,8 @@ pub fn band_cell_size(mesh: &Mesh, field: &ThicknessField) -> Option<f64> {
     (cell > 0.0).then_some(cell)
 }
 
-/// The discrete cost of a straight crack per metre, in units of G, on P1 elements of size
-/// `h` (MODEL.md, Reference values): away from the crack d = 1 − s solves the three-point
+/// The discrete AT2 cost of a straight crack per metre, in units of G, on P1 elements of size
+/// `h` (MODEL.md, Reference values; AT1's profile differs and is not covered): away from the crack d = 1 − s solves the three-point
 /// recurrence a(d_{k−1} + d_{k+1}) + b d_k = 0 of the 1D energy, so d_k = r^k and the cost is
 /// b + 2ar; 1.233 at 5 m cells with ℓ = 1 m and the consistent mass, 1.601 lumped.
 pub fn discrete_crack_cost(h: f64, l: f64, mass: crate::problem::PhaseMass) -> f64 {

@@ -35,6 +35,27 @@ pub enum PsiForm {
     PaperLiteral,
 }
 
+/// The crack-surface energy of the phase field (MODEL.md, AT1), d = 1 − s, ℓ₀ = 2ℓ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FractureModel {
+    /// G/2 ∫(d²/ℓ₀ + ℓ₀|∇d|²) = G∫((1−s)²/(4ℓ) + ℓ|∇s|²) (paper eq. 3): damage at any load.
+    At2,
+    /// (3G/8) ∫(d/ℓ₀ + ℓ₀|∇d|²) with 0 ≤ d ≤ 1: an elastic stage up to the onset
+    /// h·Ψ = 3G/(16ℓ₀).
+    At1,
+}
+
+/// How the toughness follows the thickness (MODEL.md, Toughness scaling).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ToughnessScaling {
+    /// G everywhere (the paper).
+    None,
+    /// G·h/h_ref: per element G·h̄_t/h_ref with h̄_t the element's mean thickness.
+    Thickness,
+}
+
 /// The material of a floe.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Material {
@@ -52,6 +73,12 @@ pub struct Material {
     pub psi: PsiForm,
     /// ρ, kg/m³.
     pub density: f64,
+    /// The crack-surface energy: AT2 (the paper's) or AT1 (MODEL.md, AT1).
+    pub model: FractureModel,
+    /// How G varies with the thickness (MODEL.md, Toughness scaling).
+    pub toughness_scaling: ToughnessScaling,
+    /// h_ref of the thickness scaling, m.
+    pub reference_thickness: f64,
 }
 
 impl Default for Material {
@@ -81,6 +108,9 @@ impl Material {
             residual_stiffness: PAPER_RESIDUAL_STIFFNESS,
             psi: PsiForm::Consistent,
             density: ICE_DENSITY,
+            model: FractureModel::At2,
+            toughness_scaling: ToughnessScaling::None,
+            reference_thickness: 1.0,
         }
     }
 

@@ -113,6 +113,37 @@ pub fn write_summary(path: &Path, report: &RunReport) -> Result<(), OutputError>
     write_atomic(path, text.as_bytes())
 }
 
+/// Writes `check.json`: the elastic check of a run ([`post::OnsetCheck`]).
+pub fn write_check(path: &Path, check: &post::OnsetCheck) -> Result<(), OutputError> {
+    #[derive(Serialize)]
+    struct Check<'a> {
+        version: &'static str,
+        #[serde(flatten)]
+        check: &'a post::OnsetCheck,
+        /// What the numbers mean for the run's model.
+        note: &'static str,
+    }
+    let note = match check.model {
+        crate::material::FractureModel::At1 => {
+            "ratio = max h*Psi / (3 G / (16 l0)), l0 = 2 l: damage starts at the load factor onset_load_factor"
+        }
+        crate::material::FractureModel::At2 => {
+            "at2 has no elastic threshold (it damages at any load): these are the numbers AT1 would have with the same G and l"
+        }
+    };
+    let mut text = serde_json::to_string_pretty(&Check {
+        version: env!("CARGO_PKG_VERSION"),
+        check,
+        note,
+    })
+    .map_err(|e| OutputError::Write {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    text.push('\n');
+    write_atomic(path, text.as_bytes())
+}
+
 /// The final fields as the bytes of a VTU file ([`crate::vtu`]): point data u (m,
 /// 3 components with u3 = 0), s, h (m); cell data Ψ (J/m², ½σ:ε for the element's mean
 /// thickness) and the degraded membrane stress (s²+η)·h·σ (N/m; components xx, yy, xy,

@@ -6,8 +6,8 @@
 //! ([`crate::post::elastic_force`]). Nothing here knows the configuration.
 
 use crate::post;
-use crate::problem::{Problem, State};
-use crate::solver::{Outcome, SolverError, SolverOptions, Staggered, StopCriteria};
+use crate::problem::Problem;
+use crate::solver::{Outcome, Snapshot, SolverError, SolverOptions, Staggered, StopCriteria};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -161,14 +161,17 @@ pub struct RampOutcome {
     pub steps: Vec<StepRecord>,
     /// The first load factor at which the floe broke.
     pub critical_load: Option<f64>,
-    /// The highest load factor known to hold below the critical one, and its state (`None`
-    /// when the first load broke the floe, or when it never broke).
-    pub held: Option<(f64, State)>,
+    /// The highest load factor known to hold below the critical one, and its state with the
+    /// irreversibility data committed there (`None` when the first load broke the floe, or
+    /// when it never broke).
+    pub held: Option<(f64, Snapshot)>,
 }
 
 /// Raises the load factor through `options`' loads until the fracture test holds (or
 /// bisects over them), reporting the force with `probe` weights; `on_step` sees every step as
-/// it finishes, with the solver's state at its end.
+/// it finishes, with the solver's state at its end. Every step that holds is committed
+/// ([`Staggered::commit`]); a bisection probe starts from the snapshot (state and committed
+/// irreversibility data) of the highest load known to hold.
 pub fn traction_ramp(
     solver: &mut Staggered,
     probe: &[f64],
@@ -180,12 +183,12 @@ pub fn traction_ramp(
     let load_of = |k: usize| options.start + k as f64 * options.step;
     let mut steps = Vec::new();
     let mut critical_load = None;
-    let mut held: Option<(f64, State)> = None;
+    let mut held: Option<(f64, Snapshot)> = None;
     match options.search {
         Search::Ramp => {
             let mut held_load: Option<f64> = None;
             for k in 0..count {
-                let before = solver.state().clone();
+                let before = solver.snapshot();
                 let record = load_step(solver, probe, options, load_of(k))?;
                 on_step(&record, solver);
                 let broke = record.fractured;
@@ -195,6 +198,7 @@ pub fn traction_ramp(
                     held = held_load.map(|l| (l, before));
                     break;
                 }
+                solver.commit();
                 held_load = Some(load_of(k));
             }
         }
@@ -203,21 +207,22 @@ pub fn traction_ramp(
             // the intact state), and index `broke` breaks (count: none found yet).
             let mut held_index: Option<usize> = None;
             let mut broke = count;
-            let mut saved = solver.state().clone();
+            let mut saved = solver.snapshot();
             loop {
                 let low = held_index.map_or(0, |h| h + 1);
                 if low >= broke {
                     break;
                 }
                 let mid = (low + broke - 1) / 2;
-                solver.set_state(&saved);
+                solver.restore(&saved);
                 let record = load_step(solver, probe, options, load_of(mid))?;
                 on_step(&record, solver);
                 if record.fractured {
                     broke = mid;
                 } else {
                     held_index = Some(mid);
-                    saved.clone_from(solver.state());
+                    solver.commit();
+                    saved = solver.snapshot();
                 }
                 steps.push(record);
             }
@@ -264,6 +269,17 @@ fn load_step(
     ))
 }
 
+/// The elastic check (MODEL.md, The elastic check): the intact floe (s = 1) solved once at
+/// load factor 1, no staggered iterations, and its AT1 onset ratio
+/// ([`post::onset_check`]). Leaves the solver in that elastic state.
+pub fn check_elastic(solver: &mut Staggered) -> Result<post::OnsetCheck, SolverError> {
+    let ones = vec![1.0; solver.mesh().node_count()];
+    solver.set_phase_field(&ones);
+    solver.set_load_factor(1.0);
+    solver.solve_displacement()?;
+    Ok(post::onset_check(solver.discretisation(), solver.state()))
+}
+
 /// The paper's test of complete fracture under displacement control: min s below
 /// `min_phase` and the reaction below `residual_fraction` of the intact floe's.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -291,7 +307,8 @@ pub struct DisplacementOutcome {
 }
 
 /// Minimises at the problem's prescribed displacements from the intact state (which the
-/// solver must hold), measuring the force with `probe` weights before and after.
+/// solver must hold), measuring the force with `probe` weights before and after, and commits
+/// the result ([`Staggered::commit`]).
 pub fn displacement_loading(
     solver: &mut Staggered,
     probe: &[f64],
@@ -306,6 +323,7 @@ pub fn displacement_loading(
     let reaction = post::elastic_force(solver.discretisation(), solver.state(), probe);
     let fractured =
         min_phase < test.min_phase && reaction.abs() < test.residual_fraction * intact.abs();
+    solver.commit();
     Ok(DisplacementOutcome {
         step: StepRecord::of(solver, None, &outcome, reaction, fractured, started),
         intact_reaction: intact,
@@ -334,18 +352,19 @@ pub struct SettleOutcome {
 }
 
 /// The crack a load-controlled floe actually forms (MODEL.md, Settled cracks): from `held`
-/// (the last load factor that held and its state; `None` when the first load broke the
-/// floe, and then the intact elastic state at `critical`), the dofs that carry the problem's
+/// (the last load factor that held and its snapshot, committed irreversibility data
+/// included; `None` when the first load broke the floe, and then the intact elastic state
+/// at `critical`), the dofs that carry the problem's
 /// loads are held at m times their displacement there, m raised in steps of half a load
 /// step (relative), each step converged, until the floe separates (min s below the test's
 /// and the force through the loaded dofs below its fraction of the intact floe's at the same
 /// displacement). Under displacement control the broken-off part stays held, so every step
-/// is well posed. Returns the solver of the displacement-controlled problem, holding the
+/// is well posed. Every step is committed. Returns the solver of the displacement-controlled problem, holding the
 /// settled state, and the steps.
 pub fn settle(
     problem: &Problem,
     solver_options: SolverOptions,
-    held: Option<&(f64, State)>,
+    held: Option<&(f64, Snapshot)>,
     critical: f64,
     probe: &[f64],
     options: &SettleOptions,
@@ -357,8 +376,8 @@ pub fn settle(
         .collect();
     // The reference displacement of the loaded dofs, and the multiplier's step.
     let (reference, step) = match held {
-        Some((factor, state)) if *factor > 0.0 => (
-            state.clone(),
+        Some((factor, snapshot)) if *factor > 0.0 => (
+            snapshot.state.clone(),
             (0.5 * (critical - factor) / factor).max(1e-3),
         ),
         _ => {
@@ -403,7 +422,10 @@ pub fn settle(
     solver.set_load_factor(1.0);
     solver.solve_displacement()?;
     let intact = post::elastic_force(solver.discretisation(), solver.state(), probe);
-    solver.set_state(&reference);
+    match held {
+        Some((factor, snapshot)) if *factor > 0.0 => solver.restore(snapshot),
+        _ => solver.set_state(&reference),
+    }
     let mut steps = Vec::new();
     let mut separated = false;
     for k in 1..=options.max_steps {
@@ -414,6 +436,7 @@ pub fn settle(
         let reaction = post::elastic_force(solver.discretisation(), solver.state(), probe);
         separated = solver.phase_range().0 < options.test.min_phase
             && reaction.abs() < options.test.residual_fraction * (m * intact).abs();
+        solver.commit();
         steps.push(StepRecord::of(
             &solver,
             Some(m),

@@ -47,6 +47,11 @@ pub struct RunArgs {
     /// Print no progress lines (warnings and errors still go to stderr).
     #[arg(long)]
     pub quiet: bool,
+    /// Solve the intact floe once at load factor 1 and report the largest ratio of the
+    /// driving energy to the AT1 onset value 3G/(16ℓ₀), where it occurs and the load factor
+    /// at which damage would start (stdout and OUT/check.json); no staggered solve.
+    #[arg(long)]
+    pub check_elastic: bool,
 }
 
 /// Runs one floe and writes its outputs.
@@ -62,6 +67,28 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         }
         e => Failure::Run(format!("setting up the floe: {e}")),
     })?;
+    if args.check_elastic {
+        let check = floe
+            .check_elastic()
+            .map_err(|e| Failure::Run(e.to_string()))?;
+        output::write_check(&args.out.join("check.json"), &check)
+            .map_err(|e| Failure::Run(e.to_string()))?;
+        let at2 = if check.model == floecrack::material::FractureModel::At2 {
+            " (material.model = at2 has no elastic threshold: AT1's numbers for the same G and ℓ)"
+        } else {
+            ""
+        };
+        println!(
+            "elastic check{at2}: largest h·Ψ / (3G/(16ℓ₀)) = {:.6e} at element {} ({:.3}, {:.3}) m; damage starts at load factor {:.6e}; results in {}",
+            check.ratio,
+            check.element,
+            check.point[0],
+            check.point[1],
+            check.onset_load_factor,
+            args.out.display()
+        );
+        return Ok(());
+    }
     let info = floe.mesh_info();
     let kind = config.loading.kind;
     if !args.quiet {

@@ -3,7 +3,7 @@
 //! history field) changes a kernel and nothing of the assembly around it.
 
 use super::{Elements, sym3, unit_stiffness};
-use crate::material::Material;
+use crate::material::{FractureModel, Material, ToughnessScaling};
 use crate::problem::PhaseMass;
 
 /// The degraded elasticity matrix of element `t` for the nodal phase values `s`:
@@ -25,9 +25,31 @@ pub fn elasticity_matrix(
     k
 }
 
-/// The phase-field matrix of element `t` (eq. 7 times w, integrated): ℓ∫∇N_i·∇N_j +
-/// ∫N_iN_j/(4ℓ) + (ψ/G)∫h N_iN_j, with ψ the driving density per metre of thickness (J/m³)
-/// and the mass terms consistent or lumped. Symmetric, returned in full.
+/// G_t/G, the toughness of element `t` relative to G (MODEL.md, Toughness scaling): 1, or
+/// h̄_t/h_ref with h̄_t = ∫_t h/|t| the element's mean thickness (exact for P1 h).
+#[inline]
+pub fn toughness_factor(elements: &Elements, t: usize, material: &Material) -> f64 {
+    match material.toughness_scaling {
+        ToughnessScaling::None => 1.0,
+        ToughnessScaling::Thickness => {
+            elements.thickness_integral[t] / elements.area[t] / material.reference_thickness
+        }
+    }
+}
+
+/// The AT1 onset energy per unit area of element `t`, 3G_t/(16ℓ₀) with ℓ₀ = 2ℓ, J/m²: the
+/// driving energy h·Ψ at which the homogeneous AT1 state starts to damage (MODEL.md, AT1).
+#[inline]
+pub fn at1_onset_energy(elements: &Elements, t: usize, material: &Material) -> f64 {
+    3.0 * material.toughness * toughness_factor(elements, t, material)
+        / (16.0 * 2.0 * material.length_scale)
+}
+
+/// The phase-field matrix of element `t`: the Hessian of the energy in s divided by 2G
+/// (MODEL.md, eqs. 7 and AT1), with ψ the driving density per metre of thickness (J/m³) and
+/// g_t = G_t/G ([`toughness_factor`]). AT2: g_t(ℓ∫∇N_i·∇N_j + ∫N_iN_j/(4ℓ)) +
+/// (ψ/G)∫h N_iN_j; AT1: g_t(3ℓ₀/8)∫∇N_i·∇N_j + (ψ/G)∫h N_iN_j. The mass terms are consistent
+/// or lumped. Symmetric, returned in full.
 #[inline]
 pub fn phase_matrix(
     elements: &Elements,
@@ -36,8 +58,13 @@ pub fn phase_matrix(
     material: &Material,
     mass: PhaseMass,
 ) -> [[f64; 3]; 3] {
+    let weight = toughness_factor(elements, t, material);
     let l = material.length_scale;
-    let quarter_inv_l = 1.0 / (4.0 * l);
+    let (gradient, quarter_inv_l) = match material.model {
+        FractureModel::At2 => (l, 1.0 / (4.0 * l)),
+        // 3ℓ₀/8 with ℓ₀ = 2ℓ; the linear term d/ℓ₀ has no second derivative.
+        FractureModel::At1 => (0.75 * l, 0.0),
+    };
     let inv_g = 1.0 / material.toughness;
     let area = elements.area[t];
     let g = &elements.grad[t];
@@ -45,7 +72,7 @@ pub fn phase_matrix(
     let mut a = [[0.0; 3]; 3];
     for i in 0..3 {
         for j in 0..=i {
-            a[i][j] = l * area * (g[i][0] * g[j][0] + g[i][1] * g[j][1]);
+            a[i][j] = weight * (gradient * area * (g[i][0] * g[j][0] + g[i][1] * g[j][1]));
         }
     }
     match mass {
@@ -53,14 +80,14 @@ pub fn phase_matrix(
             for i in 0..3 {
                 for j in 0..=i {
                     let m = if i == j { area / 6.0 } else { area / 12.0 };
-                    a[i][j] += m * quarter_inv_l + psi * inv_g * mh[sym3(i, j)];
+                    a[i][j] += weight * (m * quarter_inv_l) + psi * inv_g * mh[sym3(i, j)];
                 }
             }
         }
         PhaseMass::Lumped => {
             for i in 0..3 {
                 let row: f64 = (0..3).map(|j| mh[sym3(i, j)]).sum();
-                a[i][i] += area / 3.0 * quarter_inv_l + psi * inv_g * row;
+                a[i][i] += weight * (area / 3.0 * quarter_inv_l) + psi * inv_g * row;
             }
         }
     }
@@ -69,15 +96,23 @@ pub fn phase_matrix(
     a
 }
 
-/// The right-hand side of eq. 7 on element `t`, per node: ∫N_i/(4ℓ) (the same for both
-/// masses: the lumped mass has the consistent row sums).
+/// The right-hand side of the phase equation on element `t`, per node (minus the gradient of
+/// the energy at s = 0, divided by 2G): g_t∫N_i/(4ℓ) for AT2 (the same for both masses: the
+/// lumped mass has the consistent row sums), g_t(3/(16ℓ₀))∫N_i for AT1.
 #[inline]
 pub fn phase_load(elements: &Elements, t: usize, material: &Material) -> f64 {
-    elements.area[t] / 3.0 * (1.0 / (4.0 * material.length_scale))
+    let weight = toughness_factor(elements, t, material);
+    let l = material.length_scale;
+    let coefficient = match material.model {
+        FractureModel::At2 => 1.0 / (4.0 * l),
+        FractureModel::At1 => 3.0 / (16.0 * 2.0 * l),
+    };
+    weight * (elements.area[t] / 3.0 * coefficient)
 }
 
-/// The surface energy of element `t`, G∫((1−s)²/(4ℓ) + ℓ|∇s|²), J, with the same mass
-/// integration as [`phase_matrix`].
+/// The surface energy of element `t` divided by G (multiply by G for J): AT2
+/// g_t∫((1−s)²/(4ℓ) + ℓ|∇s|²) with the same mass integration as [`phase_matrix`]; AT1
+/// g_t(3/8)∫(d/ℓ₀ + ℓ₀|∇s|²), d = 1 − s, ℓ₀ = 2ℓ (∫d exact for P1).
 #[inline]
 pub fn surface_energy(
     elements: &Elements,
@@ -86,6 +121,7 @@ pub fn surface_energy(
     material: &Material,
     mass: PhaseMass,
 ) -> f64 {
+    let weight = toughness_factor(elements, t, material);
     let l = material.length_scale;
     let area = elements.area[t];
     let g = &elements.grad[t];
@@ -94,12 +130,21 @@ pub fn surface_energy(
         s[0] * g[0][0] + s[1] * g[1][0] + s[2] * g[2][0],
         s[0] * g[0][1] + s[1] * g[1][1] + s[2] * g[2][1],
     ];
-    let m = match mass {
-        PhaseMass::Consistent => {
-            let sum = d[0] + d[1] + d[2];
-            area / 12.0 * (sum * sum + d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    let gradient2 = grad[0] * grad[0] + grad[1] * grad[1];
+    match material.model {
+        FractureModel::At2 => {
+            let m = match mass {
+                PhaseMass::Consistent => {
+                    let sum = d[0] + d[1] + d[2];
+                    area / 12.0 * (sum * sum + d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+                }
+                PhaseMass::Lumped => area / 3.0 * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]),
+            };
+            weight * (m / (4.0 * l) + l * area * gradient2)
         }
-        PhaseMass::Lumped => area / 3.0 * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]),
-    };
-    m / (4.0 * l) + l * area * (grad[0] * grad[0] + grad[1] * grad[1])
+        FractureModel::At1 => {
+            let l0 = 2.0 * l;
+            weight * (0.375 * (area / 3.0 * (d[0] + d[1] + d[2]) / l0 + l0 * area * gradient2))
+        }
+    }
 }

@@ -86,6 +86,49 @@ pub fn reaction(d: &Discretisation, state: &State, loads: &[f64], weights: &[f64
     elastic_force(d, state, weights) - applied
 }
 
+/// Where and how close a state is to the AT1 onset of damage (MODEL.md, The elastic check).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct OnsetCheck {
+    /// The model of the run; for `at2`, which has no elastic threshold, the numbers are
+    /// those AT1 would have with the same G and ℓ.
+    pub model: crate::material::FractureModel,
+    /// max over elements of r_t = h̄_t·Ψ_t / (3G_t/(16ℓ₀)), Ψ_t the driving density.
+    pub ratio: f64,
+    /// The element of the largest ratio.
+    pub element: usize,
+    /// Its centroid, m.
+    pub point: [f64; 2],
+    /// The load factor at which damage would start, 1/√r (Ψ is quadratic in the load).
+    pub onset_load_factor: f64,
+}
+
+/// The AT1 onset ratio of every element and its largest: r_t = h̄_t Ψ_t / (3G_t/(16ℓ₀)),
+/// with Ψ_t the driving density per metre of thickness of the state's u and h̄_t the
+/// element's mean thickness; r ≥ 1 where the homogeneous AT1 state would damage.
+pub fn onset_check(d: &Discretisation, state: &State) -> OnsetCheck {
+    let (mesh, el, material) = (&d.problem.mesh, &d.elements, &d.problem.material);
+    let (mut ratio, mut element) = (0.0f64, 0);
+    for (t, nodes) in mesh.triangles().iter().enumerate() {
+        let psi = material.driving_density(el.strain(t, *nodes, &state.u));
+        let mean_h = el.thickness_integral[t] / el.area[t];
+        let r = mean_h * psi / kernels::at1_onset_energy(el, t, material);
+        if r > ratio {
+            (ratio, element) = (r, t);
+        }
+    }
+    let p = mesh.triangles()[element].map(|n| mesh.nodes()[n]);
+    OnsetCheck {
+        model: material.model,
+        ratio,
+        element,
+        point: [
+            (p[0][0] + p[1][0] + p[2][0]) / 3.0,
+            (p[0][1] + p[1][1] + p[2][1]) / 3.0,
+        ],
+        onset_load_factor: 1.0 / ratio.sqrt(),
+    }
+}
+
 /// Per element: Ψ = ½σ:ε for the element's mean thickness (J/m²) and the degraded membrane
 /// stress (s²+η)·h·σ averaged over the element (N/m; xx, yy, xy).
 #[derive(Debug, Clone, PartialEq)]

@@ -34,6 +34,22 @@ pub enum SolverError {
     NotFinite(&'static str),
     #[error(transparent)]
     Problem(#[from] ProblemError),
+    #[error("the bound-constrained phase-field solve did not converge in {0} steps")]
+    BoundNotConverged(usize),
+}
+
+/// The irreversibility of the phase field across load steps (MODEL.md, Irreversibility).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Irreversibility {
+    /// None (the paper): s heals when the load is removed.
+    None,
+    /// Miehe, Welschinger and Hofacker (2010): each element's driving density is
+    /// max(H, Ψ(u)), H the largest Ψ of the accepted load steps; the phase step stays linear.
+    History,
+    /// s ≤ s_committed node by node, s_committed the phase field of the last accepted load
+    /// step: a bound-constrained phase step.
+    Bound,
 }
 
 /// Acceleration of the staggered iteration.
@@ -85,6 +101,8 @@ pub struct SolverOptions {
     pub phase: PhaseSolver,
     pub acceleration: Acceleration,
     pub anderson_depth: usize,
+    /// How the phase field is kept from healing between accepted load steps.
+    pub irreversibility: Irreversibility,
 }
 
 impl Default for SolverOptions {
@@ -96,6 +114,7 @@ impl Default for SolverOptions {
             phase: PhaseSolver::Cg,
             acceleration: Acceleration::Anderson,
             anderson_depth: 5,
+            irreversibility: Irreversibility::None,
         }
     }
 }
@@ -109,6 +128,7 @@ impl SolverOptions {
             phase: PhaseSolver::Direct,
             acceleration: Acceleration::None,
             anderson_depth: 5,
+            irreversibility: Irreversibility::None,
         }
     }
 }
@@ -184,6 +204,18 @@ pub struct Outcome {
     pub stopped: bool,
 }
 
+/// A state with the irreversibility data committed with it ([`Staggered::snapshot`]), to
+/// go back to ([`Staggered::restore`]): what a protocol holds when it may retreat.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    /// (u, s).
+    pub state: State,
+    /// The committed history H per element (empty unless `history`).
+    pub history: Vec<f64>,
+    /// The committed phase field per node (empty unless `bound`).
+    pub committed_phase: Vec<f64>,
+}
+
 /// Both half-steps of a problem, its state (u, s) and the loads at the current load factor.
 pub struct Staggered {
     discretisation: Discretisation,
@@ -209,6 +241,11 @@ pub struct Staggered {
     s_next: Vec<f64>,
     /// The plain image S(U(x)) of the last accelerated iterate, kept for the safeguard.
     s_plain: Vec<f64>,
+    /// `history`: H per element, the largest driving density of the accepted steps
+    /// (J/m³ per metre of thickness); empty otherwise.
+    history: Vec<f64>,
+    /// `bound`: the phase field of the last accepted step, per node; empty otherwise.
+    committed_phase: Vec<f64>,
 }
 
 impl Staggered {
@@ -257,6 +294,7 @@ impl Staggered {
             fixed_phase.iter().map(|f| f.0),
             &state.s,
             options.phase,
+            options.irreversibility == Irreversibility::Bound,
         )?;
         let mut reference_loads = problem.nodal_loads()?;
         if problem.support == Support::Free {
@@ -281,6 +319,14 @@ impl Staggered {
             s_iterate: vec![0.0; ns],
             s_next: vec![0.0; ns],
             s_plain: vec![0.0; ns],
+            history: match options.irreversibility {
+                Irreversibility::History => vec![0.0; mesh.triangles().len()],
+                _ => Vec::new(),
+            },
+            committed_phase: match options.irreversibility {
+                Irreversibility::Bound => state.s.clone(),
+                _ => Vec::new(),
+            },
             discretisation,
             options,
             elasticity,
@@ -394,6 +440,59 @@ impl Staggered {
         self.set_phase_field(&state.s);
     }
 
+    /// Accepts the current state as the end of a load step (MODEL.md, Irreversibility):
+    /// `history` raises H to max(H, Ψ(u)) element by element, `bound` makes the current s the
+    /// bound of the steps to come; `none` does nothing. The protocols call it after every
+    /// accepted load step.
+    pub fn commit(&mut self) {
+        match self.options.irreversibility {
+            Irreversibility::None => {}
+            Irreversibility::History => {
+                let problem = &self.discretisation.problem;
+                let el = &self.discretisation.elements;
+                for (t, nodes) in problem.mesh.triangles().iter().enumerate() {
+                    let psi = problem
+                        .material
+                        .driving_density(el.strain(t, *nodes, &self.state.u));
+                    self.history[t] = self.history[t].max(psi);
+                }
+            }
+            Irreversibility::Bound => self.committed_phase.copy_from_slice(&self.state.s),
+        }
+    }
+
+    /// The state and the committed irreversibility data, to [`Staggered::restore`] later.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            state: self.state.clone(),
+            history: self.history.clone(),
+            committed_phase: self.committed_phase.clone(),
+        }
+    }
+
+    /// Goes back to a snapshot of a solver of the same problem and options: the state on
+    /// the free dofs (as [`Staggered::set_state`]) and the committed data.
+    pub fn restore(&mut self, snapshot: &Snapshot) {
+        self.set_state(&snapshot.state);
+        if self.history.len() == snapshot.history.len() {
+            self.history.copy_from_slice(&snapshot.history);
+        }
+        if self.committed_phase.len() == snapshot.committed_phase.len() {
+            self.committed_phase.copy_from_slice(&snapshot.committed_phase);
+        }
+    }
+
+    /// The committed history H per element (empty unless `history`), J/m³ per metre of
+    /// thickness.
+    pub fn history(&self) -> &[f64] {
+        &self.history
+    }
+
+    /// The committed phase field per node (empty unless `bound`).
+    pub fn committed_phase(&self) -> &[f64] {
+        &self.committed_phase
+    }
+
     /// Sets the accuracy of the iterative linear solves from the staggered tolerance ϵ
     /// (1e-3·ϵ, within [1e-15, 1e-8]); [`Staggered::minimise`] does this itself.
     pub fn set_linear_tolerance_for(&mut self, staggered_tolerance: f64) {
@@ -436,6 +535,10 @@ impl Staggered {
             &self.state.u,
             &mut self.state.s,
             &mut self.driving,
+            phase::Committed {
+                history: (!self.history.is_empty()).then_some(&self.history[..]),
+                upper: (!self.committed_phase.is_empty()).then_some(&self.committed_phase[..]),
+            },
             self.linear_tolerance,
             &mut self.timings,
         )
@@ -508,6 +611,9 @@ impl Staggered {
                     self.s_plain.copy_from_slice(self.phase.unknowns());
                     potential_to_beat = Some(self.total_potential());
                 }
+                // An extrapolated iterate may leave the bounds: project it back.
+                let upper = (!self.committed_phase.is_empty()).then_some(&self.committed_phase[..]);
+                self.phase.project(&mut self.s_next, upper);
                 self.s_iterate.copy_from_slice(&self.s_next);
                 self.phase.set_unknowns(&self.s_next, &mut self.state.s);
             }

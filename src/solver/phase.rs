@@ -1,19 +1,48 @@
 //! Half-step (b): for fixed u, minimise over s, i.e. solve
-//! ℓΔs − s(1/(4ℓ) + Ψ(u)/G) = −1/(4ℓ) with the fixed values (eq. 7). The step owns its system
-//! and its solver strategy: Jacobi-preconditioned conjugate gradients warm-started from the
-//! last s (falling back to a direct solve), or a direct solve every time.
+//! ℓΔs − s(1/(4ℓ) + Ψ(u)/G) = −1/(4ℓ) with the fixed values (eq. 7), or its AT1 form, with Ψ
+//! replaced by the history field max(H, Ψ) under `history` irreversibility (MODEL.md,
+//! Irreversibility). The step owns its system and its solver strategy: Jacobi-preconditioned
+//! conjugate gradients warm-started from the last s (falling back to a direct solve), or a
+//! direct solve every time; with bounds on s (AT1's 0 ≤ s ≤ 1, the irreversibility bound
+//! s ≤ s_committed) the bound-constrained solver of [`super::bounded`] instead.
 
+use super::bounded::{BoxWorkspace, solve_box_qp};
 use super::{PhaseSolver, SolverError, Timings};
 use crate::fem::dofs::{DofMap, ElementScatter};
 use crate::fem::{Elements, kernels};
 use crate::linalg::{CgWorkspace, Preconditioner, SpdSystem, conjugate_gradient};
-use crate::material::Material;
+use crate::material::{FractureModel, Material};
 use crate::mesh::Mesh;
 use crate::problem::PhaseMass;
 use std::time::Instant;
 
 /// Jacobi-CG iterations on the phase field before falling back to the direct solve.
 const PHASE_CG_MAX_ITERATIONS: usize = 1000;
+
+/// Steps of the bound-constrained solver before it gives up (an error): its Jacobi-scaled
+/// systems have condition numbers of order ten to a few hundred, which it solves in tens to
+/// hundreds of steps.
+const PHASE_BOX_MAX_ITERATIONS: usize = 20_000;
+
+/// The bounds of the phase field on the unknowns and the bound-constrained solver's work.
+struct Bounds {
+    /// 0 for AT1, −∞ for AT2.
+    lower_value: f64,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    work: BoxWorkspace,
+}
+
+/// What the irreversibility constraint gives one phase-field solve (MODEL.md,
+/// Irreversibility): the committed history H per element (J/m³ per metre of thickness) and
+/// the committed phase field per node, each when that kind is in use.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Committed<'a> {
+    /// H_t: the driving density is max(H_t, Ψ_t(u)).
+    pub history: Option<&'a [f64]>,
+    /// s_committed: the bound s ≤ s_committed, node by node.
+    pub upper: Option<&'a [f64]>,
+}
 
 /// The phase-field system of a run and how it is solved.
 pub struct PhaseStep {
@@ -29,10 +58,14 @@ pub struct PhaseStep {
     rhs_base: Vec<f64>,
     strategy: PhaseSolver,
     mass: PhaseMass,
+    /// `Some` when s is bounded (AT1, or the irreversibility bound).
+    bounds: Option<Bounds>,
 }
 
 impl PhaseStep {
-    /// The system of `mesh` with the nodes `fixed` held; `s` holds their values.
+    /// The system of `mesh` with the nodes `fixed` held; `s` holds their values. `bounded`
+    /// (the irreversibility bound) or AT1 selects the bound-constrained solver.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         mesh: &Mesh,
         elements: &Elements,
@@ -41,6 +74,7 @@ impl PhaseStep {
         fixed: impl IntoIterator<Item = usize>,
         s: &[f64],
         strategy: PhaseSolver,
+        bounded: bool,
     ) -> Result<PhaseStep, SolverError> {
         let dofs = DofMap::new(mesh.node_count(), fixed);
         let local = mesh.triangles().to_vec();
@@ -56,7 +90,15 @@ impl PhaseStep {
         }
         let mut unknowns = vec![0.0; n];
         dofs.gather(s, &mut unknowns);
+        let at1 = material.model == FractureModel::At1;
+        let bounds = (bounded || at1).then(|| Bounds {
+            lower_value: if at1 { 0.0 } else { f64::NEG_INFINITY },
+            lower: vec![0.0; n],
+            upper: vec![0.0; n],
+            work: BoxWorkspace::new(n),
+        });
         Ok(PhaseStep {
+            bounds,
             rhs: vec![0.0; n],
             unknowns,
             work: CgWorkspace::new(n),
@@ -97,8 +139,28 @@ impl PhaseStep {
         self.dofs.gather(s, &mut self.unknowns);
     }
 
-    /// Solves for the free entries of `s` given u; records the driving density of every
-    /// element (per metre of thickness, J/m³) in `driving`.
+    /// Whether s is bounded (AT1 or the irreversibility bound).
+    pub fn is_bounded(&self) -> bool {
+        self.bounds.is_some()
+    }
+
+    /// Clamps free values of s (`values`, one per unknown) into the bounds: AT1's
+    /// 0 ≤ s ≤ 1, and s ≤ `upper` (a full nodal field) when given. Nothing without bounds.
+    pub fn project(&self, values: &mut [f64], upper: Option<&[f64]>) {
+        let Some(bounds) = &self.bounds else { return };
+        let at1 = bounds.lower_value == 0.0;
+        for (k, v) in values.iter_mut().enumerate() {
+            let mut hi = if at1 { 1.0 } else { f64::INFINITY };
+            if let Some(u) = upper {
+                hi = hi.min(u[self.dofs.free_dofs()[k]]);
+            }
+            *v = v.max(bounds.lower_value).min(hi);
+        }
+    }
+
+    /// Solves for the free entries of `s` given u and the committed irreversibility data;
+    /// records the driving density of every element (per metre of thickness, J/m³, after the
+    /// history maximum) in `driving`.
     #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &mut self,
@@ -108,6 +170,7 @@ impl PhaseStep {
         u: &[f64],
         s: &mut [f64],
         driving: &mut [f64],
+        committed: Committed<'_>,
         linear_tolerance: f64,
         timings: &mut Timings,
     ) -> Result<(), SolverError> {
@@ -116,7 +179,10 @@ impl PhaseStep {
         let values = self.system.values_mut();
         values.iter_mut().for_each(|v| *v = 0.0);
         for (t, nodes) in mesh.triangles().iter().enumerate() {
-            let psi = material.driving_density(elements.strain(t, *nodes, u));
+            let mut psi = material.driving_density(elements.strain(t, *nodes, u));
+            if let Some(history) = committed.history {
+                psi = psi.max(history[t]);
+            }
             driving[t] = psi;
             let a = kernels::phase_matrix(elements, t, psi, material, self.mass);
             self.scatter
@@ -126,7 +192,34 @@ impl PhaseStep {
         timings.phase_assembly += (assembled - started).as_secs_f64();
         timings.phase_solves += 1;
         let mut solved = false;
-        if self.strategy == PhaseSolver::Cg {
+        if let Some(bounds) = &mut self.bounds {
+            // AT1 bounds s by 1 as well (d ≥ 0).
+            let top = if bounds.lower_value == 0.0 {
+                1.0
+            } else {
+                f64::INFINITY
+            };
+            for (k, &node) in self.dofs.free_dofs().iter().enumerate() {
+                bounds.lower[k] = bounds.lower_value;
+                bounds.upper[k] = committed.upper.map_or(top, |u| u[node].min(top));
+            }
+            let outcome = solve_box_qp(
+                &self.system,
+                &self.rhs,
+                &bounds.lower,
+                &bounds.upper,
+                &mut self.unknowns,
+                linear_tolerance,
+                PHASE_BOX_MAX_ITERATIONS,
+                &mut bounds.work,
+            );
+            timings.phase_cg_iterations += outcome.iterations;
+            if !outcome.converged {
+                return Err(SolverError::BoundNotConverged(outcome.iterations));
+            }
+            solved = true;
+        }
+        if !solved && self.strategy == PhaseSolver::Cg {
             self.system.diagonal(&mut self.inverse_diagonal);
             for d in &mut self.inverse_diagonal {
                 *d = 1.0 / *d;
