@@ -401,3 +401,164 @@ fn thin_line_crack_stays_through_unloading() {
         assert!(run.reactions[5] < 0.1 * first_peak, "{case}");
     }
 }
+
+/// The closed-form AT1 onset traction of uniform ice of thickness h0 with toughness G_t:
+/// σ_c = sqrt(3G_t·h0E′/(8ℓ₀)), ℓ₀ = 2ℓ (MODEL.md, AT1).
+fn at1_onset_stress(m: &Material, g_t: f64, h0: f64) -> f64 {
+    (3.0 * g_t * h0 * m.uniaxial_modulus() / (8.0 * 2.0 * m.length_scale)).sqrt()
+}
+
+#[test]
+fn elastic_check_matches_the_closed_form_on_the_homogeneous_floe() {
+    let m = Material::default();
+    // (model, h0, scaling, onset traction): G_t = G, or G·h0/h_ref with h_ref = 1 m.
+    for (model, h0, scaling, g_t) in [
+        (FractureModel::At1, 1.0, ToughnessScaling::None, m.toughness),
+        (FractureModel::At2, 1.0, ToughnessScaling::None, m.toughness),
+        (FractureModel::At1, 0.25, ToughnessScaling::None, m.toughness),
+        (FractureModel::At1, 0.25, ToughnessScaling::Thickness, 0.25 * m.toughness),
+    ] {
+        let mut c = homogeneous_config(h0, 5e3, 5e3, 100e3);
+        c.material.model = model;
+        c.material.toughness_scaling = scaling;
+        let mut floe = Floe::new(&c).unwrap();
+        let check = floe.check_elastic().unwrap();
+        // The intact stiffness is (1 + η)h0E′ (s = 1 in s² + η), so the onset traction of the
+        // discrete model is (1 + η)σ_c.
+        let sigma_c = at1_onset_stress(&m, g_t, h0) * (1.0 + m.residual_stiffness);
+        // The unit traction's state is exactly homogeneous: h·Ψ = 1/(2(1 + η)²h0E′) in every
+        // element, so only round-off and the elastic solve's tolerance (1e-11) separate the
+        // ratio from 1/σ_c².
+        let case = format!("{model:?} h0 = {h0} {scaling:?}");
+        assert!((check.onset_load_factor / sigma_c - 1.0).abs() < 1e-6, "{case}: {check:?}");
+        assert!((check.ratio * sigma_c * sigma_c - 1.0).abs() < 1e-6, "{case}");
+        assert_eq!(check.model, model);
+        // No staggered solve: the solver holds the intact elastic state.
+        assert_eq!(floe.solver().phase_range(), (1.0, 1.0));
+    }
+    // The numbers the issue quotes: 136.2 kN/m at h = 1, and h·136.2 with scaled toughness.
+    assert!((at1_onset_stress(&m, m.toughness, 1.0) / 136.2e3 - 1.0).abs() < 5e-4);
+}
+
+#[test]
+fn elastic_check_finds_the_thin_line() {
+    // A vertical 0.5 m line through the centre of a 200 m floe on rollers: the membrane
+    // force N is nearly uniform across the line, and h·Ψ = N²/(2hE′) is largest where h is
+    // smallest, on the line (its full-depth core is |x − 100| ≤ d_m = 5 m).
+    let mut c = homogeneous_config(1.0, 5e3, 5e3, 100e3);
+    c.floe.width = 200.0;
+    c.floe.height = 200.0;
+    c.mesh.nx = 40;
+    c.mesh.ny = 40;
+    c.thickness.kind = ThicknessKind::Line;
+    c.thickness.height = 0.5;
+    c.thickness.center = None;
+    c.thickness.length = None;
+    c.resolve();
+    c.material.model = FractureModel::At1;
+    let mut floe = Floe::new(&c).unwrap();
+    let check = floe.check_elastic().unwrap();
+    assert!((check.point[0] - 100.0).abs() <= 5.0, "{check:?}");
+    // Thin ice lowers the onset below the uniform floe's σ_c = 136.2 kN/m towards
+    // √0.5·σ_c = 96.3 kN/m (the P1 band's mean thickness is a little above 0.5 m).
+    let m = Material::default();
+    let uniform = at1_onset_stress(&m, m.toughness, 1.0);
+    let thin = at1_onset_stress(&m, m.toughness, 0.5);
+    assert!(
+        check.onset_load_factor < uniform && check.onset_load_factor > thin,
+        "{check:?}"
+    );
+}
+
+mod common;
+
+#[test]
+fn check_elastic_flag_reports_on_stdout_and_in_check_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let output = common::floecrack([
+        "run",
+        "--check-elastic",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "mesh.nx=5",
+        "--set",
+        "mesh.ny=3",
+        "--set",
+        "floe.height=600",
+        "--set",
+        "boundary.right=\"roller\"",
+        "--set",
+        "solver.phase_bc=\"natural\"",
+        "--set",
+        "material.model=\"at1\"",
+    ]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "{output:?}");
+    assert!(stdout.contains("elastic check"), "{stdout}");
+    let text = std::fs::read_to_string(out.join("check.json")).expect("check.json");
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let m = Material::default();
+    let sigma_c = at1_onset_stress(&m, m.toughness, 1.0) * (1.0 + m.residual_stiffness);
+    let factor = json["onset_load_factor"].as_f64().unwrap();
+    assert!((factor / sigma_c - 1.0).abs() < 1e-6, "{json}");
+    assert!((json["ratio"].as_f64().unwrap() * sigma_c * sigma_c - 1.0).abs() < 1e-6);
+    assert_eq!(json["model"], "at1");
+    assert!(json["element"].is_u64() && json["point"].is_array());
+    // The load factor is printed to seven digits.
+    assert!(stdout.contains(&format!("{factor:.6e}")), "{stdout}");
+    // No staggered solve, so no run outputs.
+    assert!(!out.join("summary.json").exists());
+    // AT2 reports AT1's numbers and says so.
+    let output = common::floecrack([
+        "run",
+        "--check-elastic",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "mesh.nx=5",
+        "--set",
+        "mesh.ny=3",
+    ]);
+    assert!(output.status.success());
+    assert!(String::from_utf8_lossy(&output.stdout).contains("no elastic threshold"));
+    let text = std::fs::read_to_string(out.join("check.json")).expect("check.json");
+    assert!(text.contains("\"model\": \"at2\"") && text.contains("no elastic threshold"));
+}
+
+#[test]
+fn bad_values_of_the_new_keys_exit_2_naming_key_and_value() {
+    for (set, key, value) in [
+        ("material.model=\"at3\"", "material.model", "at3"),
+        ("solver.irreversibility=\"forever\"", "solver.irreversibility", "forever"),
+        ("material.toughness_scaling=\"area\"", "material.toughness_scaling", "area"),
+        ("material.reference_thickness=0", "material.reference_thickness", "0"),
+        ("material.reference_thickness=-2", "material.reference_thickness", "-2"),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let output = common::floecrack(["run", "--quiet", "--out", out.to_str().unwrap(), "--set", set]);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{set}: {stderr}");
+        assert!(stderr.contains(key) && stderr.contains(value), "{set}: {stderr}");
+        assert!(!out.join("summary.json").exists());
+    }
+    // Good values are accepted and kept in the resolved configuration.
+    let config = Config::load(
+        None,
+        &[
+            "material.model=\"at1\"".to_string(),
+            "solver.irreversibility=\"bound\"".to_string(),
+            "material.toughness_scaling=\"thickness\"".to_string(),
+            "material.reference_thickness=2".to_string(),
+        ],
+    )
+    .unwrap();
+    assert_eq!(config.material.model, FractureModel::At1);
+    assert_eq!(config.solver.irreversibility, Irreversibility::Bound);
+    assert_eq!(config.material.toughness_scaling, ToughnessScaling::Thickness);
+    assert_eq!(config.material.reference_thickness, 2.0);
+    let again: Config = toml::from_str(&config.to_toml()).unwrap();
+    assert_eq!(again, config);
+}

@@ -513,4 +513,63 @@ mod tests {
             assert!((y[i] - z[i]).abs() < 1e-10, "{i}: {} vs {}", y[i], z[i]);
         }
     }
+
+    #[test]
+    fn clips_an_at1_solution_that_exceeds_one() {
+        // The AT1 phase matrix of a 1D chain (cells of 1, ℓ = 1): (3ℓ/4)K + (ψ/G)M with ψ/G
+        // = 2 on the middle third and 0 elsewhere, and b = 3/(32ℓ)∫N (MODEL.md, AT1). Where
+        // ψ = 0 the unconstrained solution bulges above 1; the box 0 ≤ s ≤ 1 must clip it to
+        // exactly 1 there and leave the damaged middle solving its equation.
+        let n = 300;
+        let (h, l) = (1.0, 1.0);
+        let psi = |e: usize| if (100..200).contains(&e) { 2.0 } else { 0.0 };
+        let pattern: Vec<[Option<usize>; 2]> = (0..n - 1).map(|i| [Some(i), Some(i + 1)]).collect();
+        let mut sys = SpdSystem::from_elements("at1", n, pattern.iter().map(|e| &e[..])).unwrap();
+        let mut b = vec![0.0; n];
+        for e in 0..n - 1 {
+            let k = 0.75 * l / h;
+            for (p, q, v) in [
+                (e, e, k + h / 3.0 * psi(e)),
+                (e + 1, e + 1, k + h / 3.0 * psi(e)),
+                (e + 1, e, -k + h / 6.0 * psi(e)),
+            ] {
+                let at = sys.position(p, q).unwrap();
+                sys.values_mut()[at] += v;
+            }
+            b[e] += h / 2.0 * 3.0 / (32.0 * l);
+            b[e + 1] += h / 2.0 * 3.0 / (32.0 * l);
+        }
+        sys.factorize().unwrap();
+        let mut free = b.clone();
+        sys.solve_in_place(&mut free);
+        let bulge = free.iter().fold(0.0f64, |m, &v| m.max(v));
+        assert!(bulge > 1.5, "the unconstrained solution should exceed 1: {bulge}");
+        let mut x = vec![1.0; n];
+        let mut work = BoxWorkspace::new(n);
+        let tol = 1e-12;
+        let out = solve_box_qp(&sys, &b, &vec![0.0; n], &vec![1.0; n], &mut x, tol, 20_000, &mut work);
+        assert!(out.converged, "{out:?}");
+        let mut g = vec![0.0; n];
+        sys.multiply(&x, &mut g);
+        let mut diag = vec![0.0; n];
+        sys.diagonal(&mut diag);
+        let (mut at_one, mut damaged) = (0, 0);
+        for i in 0..n {
+            let r = (g[i] - b[i]) / diag[i];
+            assert!((0.0..=1.0).contains(&x[i]), "{i}: {}", x[i]);
+            if x[i] == 1.0 {
+                // At the bound the energy would fall if s could rise: gradient ≤ 0.
+                at_one += 1;
+                assert!(r <= 10.0 * tol, "{i}: {r}");
+            } else {
+                damaged += 1;
+                assert!(r.abs() <= 10.0 * tol, "{i}: {r}");
+            }
+        }
+        // Homogeneous AT1 in the middle: s = 3G/(16ℓ₀hΨ) = (3/32)/2 = 0.047 away from its
+        // ends; the intact thirds are clipped to exactly 1.
+        assert!(at_one > 150 && damaged > 90, "{at_one} at 1, {damaged} below");
+        assert!((x[150] - 3.0 / 64.0).abs() < 1e-6, "{}", x[150]);
+        assert_eq!((x[0], x[n - 1]), (1.0, 1.0));
+    }
 }
