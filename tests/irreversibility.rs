@@ -562,3 +562,60 @@ fn bad_values_of_the_new_keys_exit_2_naming_key_and_value() {
     let again: Config = toml::from_str(&config.to_toml()).unwrap();
     assert_eq!(again, config);
 }
+
+#[test]
+fn a_settled_crack_keeps_the_bound_of_the_last_load_held() {
+    // The traction ramp on the thin-line floe with the bound, then the settled crack
+    // (MODEL.md, Settled cracks): settle builds a new solver, which must start from the held
+    // snapshot's committed phase field, so that every settled s stays below the held s
+    // node by node (exactly: the bound holds the value itself).
+    let mut c = Config::default();
+    c.floe.width = 200.0;
+    c.floe.height = 200.0;
+    c.mesh.nx = 20;
+    c.mesh.ny = 20;
+    c.thickness.kind = ThicknessKind::Line;
+    c.thickness.height = 0.2;
+    c.resolve();
+    let paper = paper_problem(&c).expect("the paper's problem");
+    let options = with(Irreversibility::Bound);
+    let mut solver = Staggered::new(paper.problem.clone(), options).unwrap();
+    let ramp_options = RampOptions {
+        start: 10e3,
+        step: 10e3,
+        max: 200e3,
+        ..RampOptions::default()
+    };
+    let ramp =
+        protocols::traction_ramp(&mut solver, &paper.probe, &ramp_options, |_, _| {}).unwrap();
+    let critical = ramp.critical_load.expect("the line breaks");
+    let (load, held) = ramp.held.as_ref().expect("a load held");
+    assert!(*load < critical);
+    // The held state was committed: its bound is its own phase field.
+    assert_eq!(held.committed_phase, held.state.s);
+    let settle = protocols::SettleOptions {
+        criteria: StopCriteria {
+            tolerance: 1e-6,
+            max_iterations: 5000,
+        },
+        max_steps: 40,
+        test: protocols::DisplacementFracture::default(),
+    };
+    let (settled, outcome) = protocols::settle(
+        &paper.problem,
+        options,
+        ramp.held.as_ref(),
+        critical,
+        &paper.probe,
+        &settle,
+    )
+    .unwrap();
+    assert!(outcome.separated, "{:?}", outcome.steps.last());
+    let rise = settled
+        .phase_field()
+        .iter()
+        .zip(&held.state.s)
+        .fold(f64::NEG_INFINITY, |m, (now, then)| m.max(now - then));
+    assert!(rise <= 0.0, "s rose by {rise} above the held bound");
+    assert!(settled.phase_range().1 <= 1.0);
+}
