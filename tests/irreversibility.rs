@@ -113,7 +113,10 @@ fn at1_homogeneous_floe_follows_the_exact_branch() {
             if factor < 1.0 {
                 assert_eq!(s, 1.0, "e = {factor} e_c");
             } else {
-                assert!((s - s_exact).abs() < 1e-9, "e = {factor} e_c: {s} vs {s_exact}");
+                assert!(
+                    (s - s_exact).abs() < 1e-9,
+                    "e = {factor} e_c: {s} vs {s_exact}"
+                );
             }
         }
         let sigma_exact = (s_exact * s_exact + eta) * e_modulus * e;
@@ -182,7 +185,10 @@ fn thickness_scaled_toughness_moves_the_peak_from_root_h_to_h() {
         (ToughnessScaling::None, peak * 0.5, 36.0e3, 36.5e3),
         (ToughnessScaling::Thickness, peak * 0.25, 18.0e3, 18.5e3),
     ] {
-        assert!(holds < expected && expected < breaks, "{scaling:?}: {expected}");
+        assert!(
+            holds < expected && expected < breaks,
+            "{scaling:?}: {expected}"
+        );
         let mut c = homogeneous_config(0.25, breaks - 4e3, 0.5e3, breaks + 4e3);
         c.material.toughness_scaling = scaling;
         let report = Floe::new(&c).unwrap().run(|_, _| {}).unwrap();
@@ -228,7 +234,11 @@ fn cycle(material: Material, irreversibility: Irreversibility, e1: f64) -> (f64,
     };
     let probe = vec![0.0; 2 * traction.mesh().node_count()];
     let ramp = protocols::traction_ramp(&mut traction, &probe, &options, |_, _| {}).unwrap();
-    (s_after[0], s_after[1], ramp.critical_load.expect("it breaks"))
+    (
+        s_after[0],
+        s_after[1],
+        ramp.critical_load.expect("it breaks"),
+    )
 }
 
 #[test]
@@ -269,7 +279,11 @@ fn a_damaged_homogeneous_floe_stays_damaged_and_breaks_lower_on_reload() {
         // load (Ψ = 0 makes s ≡ 1 the exact minimiser) and breaks at the intact peak.
         let (loaded, unloaded, critical) = cycle(material, Irreversibility::None, e1);
         assert!((loaded - s1).abs() < 1e-9);
-        assert!((unloaded - 1.0).abs() < 1e-9, "{:?}: {unloaded}", material.model);
+        assert!(
+            (unloaded - 1.0).abs() < 1e-9,
+            "{:?}: {unloaded}",
+            material.model
+        );
         assert_eq!(critical, breaks_healed, "{:?}", material.model);
     }
 }
@@ -330,8 +344,11 @@ fn cycle_line(irreversibility: Irreversibility, mass: PhaseMass) -> LineCycle {
         let outcome = solver.minimise(criteria, |_| false).unwrap();
         assert!(outcome.converged, "{irreversibility:?} step {k}");
         solver.commit();
-        out.reactions
-            .push(post::elastic_force(solver.discretisation(), solver.state(), &probe));
+        out.reactions.push(post::elastic_force(
+            solver.discretisation(),
+            solver.state(),
+            &probe,
+        ));
         for (now, before) in solver.phase_field().iter().zip(&previous) {
             out.rise = out.rise.max(now - before);
             if k > 3 {
@@ -358,7 +375,10 @@ fn thin_line_crack_stays_through_unloading() {
     assert!(none.unloaded_damage < 1e-8, "{}", none.unloaded_damage);
     for k in 0..4 {
         let (first, again) = (none.reactions[k], none.reactions[k + 5]);
-        assert!((again / first - 1.0).abs() < 1e-6, "{k}: {first} vs {again}");
+        assert!(
+            (again / first - 1.0).abs() < 1e-6,
+            "{k}: {first} vs {again}"
+        );
     }
     let first_peak = none.reactions[0];
     for (irreversibility, mass) in [
@@ -382,7 +402,11 @@ fn thin_line_crack_stays_through_unloading() {
             // 0.23). Once H stops growing, s is the same solve again: no rise beyond ϵ.
             _ => {
                 assert!(run.rise > 0.01, "{case}: {}", run.rise);
-                assert!(run.rise_after_peak < 1e-5, "{case}: {}", run.rise_after_peak);
+                assert!(
+                    run.rise_after_peak < 1e-5,
+                    "{case}: {}",
+                    run.rise_after_peak
+                );
             }
         }
         // The reload is elastic with the committed damage: the force grows linearly with the
@@ -397,7 +421,10 @@ fn thin_line_crack_stays_through_unloading() {
             );
         }
         let reload_peak = run.reactions[5..].iter().fold(0.0f64, |a, &b| a.max(b));
-        assert!(reload_peak < 0.5 * first_peak, "{case}: {reload_peak} vs {first_peak}");
+        assert!(
+            reload_peak < 0.5 * first_peak,
+            "{case}: {reload_peak} vs {first_peak}"
+        );
         assert!(run.reactions[5] < 0.1 * first_peak, "{case}");
     }
 }
@@ -415,8 +442,18 @@ fn elastic_check_matches_the_closed_form_on_the_homogeneous_floe() {
     for (model, h0, scaling, g_t) in [
         (FractureModel::At1, 1.0, ToughnessScaling::None, m.toughness),
         (FractureModel::At2, 1.0, ToughnessScaling::None, m.toughness),
-        (FractureModel::At1, 0.25, ToughnessScaling::None, m.toughness),
-        (FractureModel::At1, 0.25, ToughnessScaling::Thickness, 0.25 * m.toughness),
+        (
+            FractureModel::At1,
+            0.25,
+            ToughnessScaling::None,
+            m.toughness,
+        ),
+        (
+            FractureModel::At1,
+            0.25,
+            ToughnessScaling::Thickness,
+            0.25 * m.toughness,
+        ),
     ] {
         let mut c = homogeneous_config(h0, 5e3, 5e3, 100e3);
         c.material.model = model;
@@ -430,8 +467,14 @@ fn elastic_check_matches_the_closed_form_on_the_homogeneous_floe() {
         // element, so only round-off and the elastic solve's tolerance (1e-11) separate the
         // ratio from 1/σ_c².
         let case = format!("{model:?} h0 = {h0} {scaling:?}");
-        assert!((check.onset_load_factor / sigma_c - 1.0).abs() < 1e-6, "{case}: {check:?}");
-        assert!((check.ratio * sigma_c * sigma_c - 1.0).abs() < 1e-6, "{case}");
+        assert!(
+            (check.onset_load_factor / sigma_c - 1.0).abs() < 1e-6,
+            "{case}: {check:?}"
+        );
+        assert!(
+            (check.ratio * sigma_c * sigma_c - 1.0).abs() < 1e-6,
+            "{case}"
+        );
         assert_eq!(check.model, model);
         // No staggered solve: the solver holds the intact elastic state.
         assert_eq!(floe.solver().phase_range(), (1.0, 1.0));
@@ -531,17 +574,43 @@ fn check_elastic_flag_reports_on_stdout_and_in_check_json() {
 fn bad_values_of_the_new_keys_exit_2_naming_key_and_value() {
     for (set, key, value) in [
         ("material.model=\"at3\"", "material.model", "at3"),
-        ("solver.irreversibility=\"forever\"", "solver.irreversibility", "forever"),
-        ("material.toughness_scaling=\"area\"", "material.toughness_scaling", "area"),
-        ("material.reference_thickness=0", "material.reference_thickness", "0"),
-        ("material.reference_thickness=-2", "material.reference_thickness", "-2"),
+        (
+            "solver.irreversibility=\"forever\"",
+            "solver.irreversibility",
+            "forever",
+        ),
+        (
+            "material.toughness_scaling=\"area\"",
+            "material.toughness_scaling",
+            "area",
+        ),
+        (
+            "material.reference_thickness=0",
+            "material.reference_thickness",
+            "0",
+        ),
+        (
+            "material.reference_thickness=-2",
+            "material.reference_thickness",
+            "-2",
+        ),
     ] {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("out");
-        let output = common::floecrack(["run", "--quiet", "--out", out.to_str().unwrap(), "--set", set]);
+        let output = common::floecrack([
+            "run",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            set,
+        ]);
         let stderr = String::from_utf8_lossy(&output.stderr);
         assert_eq!(output.status.code(), Some(2), "{set}: {stderr}");
-        assert!(stderr.contains(key) && stderr.contains(value), "{set}: {stderr}");
+        assert!(
+            stderr.contains(key) && stderr.contains(value),
+            "{set}: {stderr}"
+        );
         assert!(!out.join("summary.json").exists());
     }
     // Good values are accepted and kept in the resolved configuration.
@@ -557,7 +626,10 @@ fn bad_values_of_the_new_keys_exit_2_naming_key_and_value() {
     .unwrap();
     assert_eq!(config.material.model, FractureModel::At1);
     assert_eq!(config.solver.irreversibility, Irreversibility::Bound);
-    assert_eq!(config.material.toughness_scaling, ToughnessScaling::Thickness);
+    assert_eq!(
+        config.material.toughness_scaling,
+        ToughnessScaling::Thickness
+    );
     assert_eq!(config.material.reference_thickness, 2.0);
     let again: Config = toml::from_str(&config.to_toml()).unwrap();
     assert_eq!(again, config);

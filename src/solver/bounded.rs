@@ -297,6 +297,7 @@ mod tests {
     }
 
     /// Solves the dense system M x = r by Gaussian elimination with partial pivoting.
+    #[allow(clippy::needless_range_loop)]
     fn dense_solve(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Vec<f64> {
         let n = r.len();
         for c in 0..n {
@@ -363,7 +364,12 @@ mod tests {
                 .collect();
             let r: Vec<f64> = free
                 .iter()
-                .map(|&i| b[i] - (0..n).filter(|j| !free.contains(j)).map(|j| a[i][j] * x[j]).sum::<f64>())
+                .map(|&i| {
+                    b[i] - (0..n)
+                        .filter(|j| !free.contains(j))
+                        .map(|j| a[i][j] * x[j])
+                        .sum::<f64>()
+                })
                 .collect();
             for (&i, v) in free.iter().zip(dense_solve(m, r)) {
                 x[i] = v;
@@ -430,7 +436,10 @@ mod tests {
             }
         }
         // The boxes bind: on average more than one unknown per trial is at a bound.
-        assert!(actives > 30, "only {actives} active unknowns over 30 trials");
+        assert!(
+            actives > 30,
+            "only {actives} active unknowns over 30 trials"
+        );
     }
 
     #[test]
@@ -480,7 +489,10 @@ mod tests {
             let r = g[i] / diag[i];
             if x[i] == upper[i] {
                 at_upper += 1;
-                assert!(r <= 10.0 * tol, "node {i} at its upper bound pulls inwards: {r}");
+                assert!(
+                    r <= 10.0 * tol,
+                    "node {i} at its upper bound pulls inwards: {r}"
+                );
             } else if x[i] == lower[i] {
                 assert!(r >= -10.0 * tol, "node {i} at 0 pulls inwards: {r}");
             } else {
@@ -489,7 +501,10 @@ mod tests {
             }
         }
         // The dip holds its 20 nodes at 0.2; the rest of the chain (s < 1 under Ψ > 0) is free.
-        assert!(at_upper >= 20 && free > 300, "{at_upper} at the bound, {free} free");
+        assert!(
+            at_upper >= 20 && free > 300,
+            "{at_upper} at the bound, {free} free"
+        );
         // Without the dip the bounds are inactive and the result is the unconstrained solve.
         let far = vec![f64::INFINITY; n];
         let mut y = vec![0.0; n];
@@ -543,11 +558,23 @@ mod tests {
         let mut free = b.clone();
         sys.solve_in_place(&mut free);
         let bulge = free.iter().fold(0.0f64, |m, &v| m.max(v));
-        assert!(bulge > 1.5, "the unconstrained solution should exceed 1: {bulge}");
+        assert!(
+            bulge > 1.5,
+            "the unconstrained solution should exceed 1: {bulge}"
+        );
         let mut x = vec![1.0; n];
         let mut work = BoxWorkspace::new(n);
         let tol = 1e-12;
-        let out = solve_box_qp(&sys, &b, &vec![0.0; n], &vec![1.0; n], &mut x, tol, 20_000, &mut work);
+        let out = solve_box_qp(
+            &sys,
+            &b,
+            &vec![0.0; n],
+            &vec![1.0; n],
+            &mut x,
+            tol,
+            20_000,
+            &mut work,
+        );
         assert!(out.converged, "{out:?}");
         let mut g = vec![0.0; n];
         sys.multiply(&x, &mut g);
@@ -568,7 +595,10 @@ mod tests {
         }
         // Homogeneous AT1 in the middle: s = 3G/(16ℓ₀hΨ) = (3/32)/2 = 0.047 away from its
         // ends; the intact thirds are clipped to exactly 1.
-        assert!(at_one > 150 && damaged > 90, "{at_one} at 1, {damaged} below");
+        assert!(
+            at_one > 150 && damaged > 90,
+            "{at_one} at 1, {damaged} below"
+        );
         assert!((x[150] - 3.0 / 64.0).abs() < 1e-6, "{}", x[150]);
         assert_eq!((x[0], x[n - 1]), (1.0, 1.0));
     }

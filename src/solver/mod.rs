@@ -478,7 +478,8 @@ impl Staggered {
             self.history.copy_from_slice(&snapshot.history);
         }
         if self.committed_phase.len() == snapshot.committed_phase.len() {
-            self.committed_phase.copy_from_slice(&snapshot.committed_phase);
+            self.committed_phase
+                .copy_from_slice(&snapshot.committed_phase);
         }
     }
 
