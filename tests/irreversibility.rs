@@ -159,6 +159,10 @@ fn at1_ramp_holds_at_136_and_breaks_at_137_kn_per_m() {
     let mut c = homogeneous_config(1.0, 120e3, 1e3, 145e3);
     c.material.model = FractureModel::At1;
     let mut floe = Floe::new(&c).unwrap();
+    // The elastic check's onset (its own formula) lies in the bracket the phase step gives.
+    let onset = floe.check_elastic().unwrap().onset_load_factor;
+    assert!(136e3 < onset && onset < 137e3, "{onset}");
+    let mut floe = Floe::new(&c).unwrap();
     let report = floe.run(|_, _| {}).unwrap();
     assert_eq!(report.critical_load, Some(137e3));
     // On the elastic stage the bound s ≤ 1 is active everywhere: no damage at all, s = 1
@@ -196,6 +200,14 @@ fn thickness_scaled_toughness_moves_the_peak_from_root_h_to_h() {
         let last = &report.steps[report.steps.len() - 2];
         assert_eq!(last.load, Some(holds));
     }
+    // AT1: the onset sqrt(3G_t·hE′/(8ℓ₀)) becomes h·136.2 = 34.04 kN/m (η moves it by 1e-6).
+    let onset = 0.25 * at1_onset_stress(&Material::default(), 10.0, 1.0);
+    assert!(34.0e3 < onset && onset < 34.5e3, "{onset}");
+    let mut c = homogeneous_config(0.25, 31e3, 0.5e3, 38e3);
+    c.material.model = FractureModel::At1;
+    c.material.toughness_scaling = ToughnessScaling::Thickness;
+    let report = Floe::new(&c).unwrap().run(|_, _| {}).unwrap();
+    assert_eq!(report.critical_load, Some(34.5e3));
     // A reference thickness of 0.25 m makes G_t = G at h = 0.25: the unscaled peak again.
     let mut c = homogeneous_config(0.25, 32.5e3, 0.5e3, 40e3);
     c.material.toughness_scaling = ToughnessScaling::Thickness;
