@@ -3,8 +3,10 @@
 //! [`Staggered`] runs the two half-steps of a [`Problem`]: [`elasticity::ElasticityStep`]
 //! (half-step (a)) and [`phase::PhaseStep`] (half-step (b)), each owning its system and its
 //! solver strategy, over one [`State`]; Anderson acceleration ([`anderson`]) combines their
-//! iterates. Sparsity patterns, orderings and symbolic factors are built once in
-//! [`Staggered::new`]; each half-step refills the matrix values in place, refactorises into
+//! iterates; with bounds on s (AT1, the irreversibility bound) the phase step is the
+//! bound-constrained programme of [`bounded`], and [`Staggered::commit`] accepts a load step
+//! for the irreversibility constraint (MODEL.md, Irreversibility). Sparsity patterns,
+//! orderings and symbolic factors are built once in [`Staggered::new`]; each half-step refills the matrix values in place, refactorises into
 //! owned buffers and solves, allocating nothing. Dirichlet conditions are eliminated (the
 //! constrained unknowns are not in the systems and their values are lifted to the
 //! right-hand side, [`crate::fem::dofs`]), so both systems stay symmetric positive definite.
@@ -149,7 +151,8 @@ pub struct Timings {
     pub elasticity_cg_iterations: usize,
     /// Phase-field half-steps done.
     pub phase_solves: usize,
-    /// Conjugate-gradient iterations on the phase field.
+    /// Conjugate-gradient iterations on the phase field (with bounds on s: the steps of the
+    /// bound-constrained solver, [`bounded`]).
     pub phase_cg_iterations: usize,
     /// Staggered iterations whose next iterate Anderson acceleration extrapolated, and times
     /// its safeguard dropped the history (a growing residual or an untrusted step).
