@@ -6,8 +6,9 @@
 //! iterates; with bounds on s (AT1, the irreversibility bound) the phase step is the
 //! bound-constrained programme of [`bounded`], and [`Staggered::commit`] accepts a load step
 //! for the irreversibility constraint (MODEL.md, Irreversibility). Sparsity patterns,
-//! orderings and symbolic factors are built once in [`Staggered::new`]; each half-step refills the matrix values in place, refactorises into
-//! owned buffers and solves, allocating nothing. Dirichlet conditions are eliminated (the
+//! orderings and symbolic factors are built once in [`Staggered::new`]; each half-step
+//! refills the matrix values in place, refactorises into owned buffers and solves,
+//! allocating nothing. Dirichlet conditions are eliminated (the
 //! constrained unknowns are not in the systems and their values are lifted to the
 //! right-hand side, [`crate::fem::dofs`]), so both systems stay symmetric positive definite.
 
