@@ -39,9 +39,34 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn staggered_iterations_do_not_allocate() {
-    for (elasticity, phase) in [
-        (ElasticitySolver::Reuse, PhaseSolver::Cg),
-        (ElasticitySolver::Direct, PhaseSolver::Direct),
+    use floecrack::config::{FractureModel, Irreversibility};
+    // The fast and the plain solvers, and the bound-constrained (AT1 with the bound) and
+    // history phase steps with a commit.
+    for (elasticity, phase, model, irreversibility) in [
+        (
+            ElasticitySolver::Reuse,
+            PhaseSolver::Cg,
+            FractureModel::At2,
+            Irreversibility::None,
+        ),
+        (
+            ElasticitySolver::Direct,
+            PhaseSolver::Direct,
+            FractureModel::At2,
+            Irreversibility::None,
+        ),
+        (
+            ElasticitySolver::Reuse,
+            PhaseSolver::Cg,
+            FractureModel::At1,
+            Irreversibility::Bound,
+        ),
+        (
+            ElasticitySolver::Reuse,
+            PhaseSolver::Cg,
+            FractureModel::At2,
+            Irreversibility::History,
+        ),
     ] {
         let mut c = Config::default();
         c.mesh.nx = 30;
@@ -49,6 +74,8 @@ fn staggered_iterations_do_not_allocate() {
         c.thickness.kind = floecrack::config::ThicknessKind::Dfn;
         c.solver.elasticity_solver = elasticity;
         c.solver.phase_solver = phase;
+        c.material.model = model;
+        c.solver.irreversibility = irreversibility;
         c.resolve();
         let mut floe = Floe::new(&c).unwrap();
         let solver = floe.solver_mut();
@@ -70,13 +97,14 @@ fn staggered_iterations_do_not_allocate() {
             },
             |s| s.phase_range().0 < -10.0,
         );
+        solver.commit();
         COUNTING.store(false, Ordering::Relaxed);
         let outcome = outcome.unwrap();
         assert_eq!(outcome.iterations, 20);
         assert_eq!(
             ALLOCATIONS.load(Ordering::Relaxed),
             0,
-            "{elasticity:?}/{phase:?}: the staggered loop allocated"
+            "{elasticity:?}/{phase:?}/{model:?}/{irreversibility:?}: the staggered loop allocated"
         );
     }
 }
