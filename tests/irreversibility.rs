@@ -703,3 +703,58 @@ fn a_settled_crack_keeps_the_bound_of_the_last_load_held() {
     assert!(rise <= 0.0, "s rose by {rise} above the held bound");
     assert!(settled.phase_range().1 <= 1.0);
 }
+
+#[test]
+fn at1_half_steps_never_raise_the_total_potential() {
+    // The thin-line floe with AT1 and the bound, under 110 kN/m of traction (above its
+    // elastic check's onset, 82.8 kN/m) and under D = 4e-3 m. The bound-constrained step
+    // descends monotonically from its feasible warm start (every MPRGP step lowers the
+    // quadratic: CG steps, expansion steps of length ≤ 2/‖A‖, proportioning steps), and Π uses
+    // the AT1 surface energy of the phase matrix, so Π can rise only by round-off (a sum of
+    // ~1e3 element terms: far below 1e-10 of |Π|).
+    for kind in [LoadingKind::TractionRamp, LoadingKind::Tension] {
+        let mut c = Config::default();
+        c.floe.width = 200.0;
+        c.floe.height = 200.0;
+        c.mesh.nx = 20;
+        c.mesh.ny = 20;
+        c.thickness.kind = ThicknessKind::Line;
+        c.thickness.height = 0.2;
+        c.loading.kind = kind;
+        c.loading.displacement = Some(4e-3);
+        c.material.model = FractureModel::At1;
+        c.resolve();
+        let paper = paper_problem(&c).expect("the paper's problem");
+        let options = SolverOptions {
+            irreversibility: Irreversibility::Bound,
+            ..SolverOptions::plain()
+        };
+        let mut solver = Staggered::new(paper.problem, options).unwrap();
+        if kind == LoadingKind::TractionRamp {
+            solver.set_load_factor(110e3);
+        }
+        let mut pi = vec![solver.total_potential()];
+        for _ in 0..40 {
+            solver.solve_displacement().unwrap();
+            pi.push(solver.total_potential());
+            solver.solve_phase().unwrap();
+            pi.push(solver.total_potential());
+        }
+        let scale = pi.iter().map(|p| p.abs()).fold(0.0, f64::max);
+        for (k, w) in pi.windows(2).enumerate() {
+            assert!(
+                w[1] <= w[0] + 1e-10 * scale,
+                "{kind:?} half-step {k}: {w:?}"
+            );
+        }
+        // The line damages (s well below 1 on it) and Π falls by far more than round-off.
+        assert!(
+            solver.phase_range().0 < 0.5,
+            "{kind:?}: {:?}",
+            solver.phase_range()
+        );
+        assert!(pi[pi.len() - 1] < pi[1] - 1e-3 * scale, "{kind:?}");
+        let (lo, hi) = solver.phase_range();
+        assert!(lo >= 0.0 && hi <= 1.0);
+    }
+}
