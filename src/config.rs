@@ -1008,10 +1008,14 @@ impl Config {
 
     /// The fragment options of `[fracture]` for a mesh of `cell_size` (m) cells.
     pub fn fragment_options(&self, cell_size: f64) -> crate::post::fragments::FragmentOptions {
-        let mut o = crate::post::fragments::FragmentOptions::for_mesh(
-            cell_size,
-            self.material.length_scale,
-        );
+        // AT1's crack band is compact, |x| ≤ 2ℓ₀ = 4ℓ either side, twice the 4ℓ across that
+        // the defaults assume for AT2's exp(−|x|/(2ℓ)) (MODEL.md, AT1): islands inside it are
+        // measured against a band of 2ℓ's.
+        let band_length = match self.material.model {
+            FractureModel::At2 => self.material.length_scale,
+            FractureModel::At1 => 2.0 * self.material.length_scale,
+        };
+        let mut o = crate::post::fragments::FragmentOptions::for_mesh(cell_size, band_length);
         o.phase_threshold = self.fracture.phase_threshold;
         // Crack interfaces follow mesh edges: a staircase on a slanted crack. Simplifying
         // within one cell of the crack region measures them as lines (shared chains are
