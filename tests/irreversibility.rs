@@ -648,7 +648,10 @@ fn bad_values_of_the_new_keys_exit_2_naming_key_and_value() {
     // AT1's band is twice as wide: the default smallest fragment on 1 m cells is (2·4ℓ)²
     // instead of AT2's (2·2ℓ)².
     assert_eq!(config.fragment_options(1.0).min_fragment_area, 64.0);
-    assert_eq!(Config::default().fragment_options(1.0).min_fragment_area, 16.0);
+    assert_eq!(
+        Config::default().fragment_options(1.0).min_fragment_area,
+        16.0
+    );
 }
 
 #[test]
