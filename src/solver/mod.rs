@@ -3,13 +3,17 @@
 //! [`Staggered`] runs the two half-steps of a [`Problem`]: [`elasticity::ElasticityStep`]
 //! (half-step (a)) and [`phase::PhaseStep`] (half-step (b)), each owning its system and its
 //! solver strategy, over one [`State`]; Anderson acceleration ([`anderson`]) combines their
-//! iterates. Sparsity patterns, orderings and symbolic factors are built once in
-//! [`Staggered::new`]; each half-step refills the matrix values in place, refactorises into
-//! owned buffers and solves, allocating nothing. Dirichlet conditions are eliminated (the
+//! iterates; with bounds on s (AT1, the irreversibility bound) the phase step is the
+//! bound-constrained programme of [`bounded`], and [`Staggered::commit`] accepts a load step
+//! for the irreversibility constraint (MODEL.md, Irreversibility). Sparsity patterns,
+//! orderings and symbolic factors are built once in [`Staggered::new`]; each half-step
+//! refills the matrix values in place, refactorises into owned buffers and solves,
+//! allocating nothing. Dirichlet conditions are eliminated (the
 //! constrained unknowns are not in the systems and their values are lifted to the
 //! right-hand side, [`crate::fem::dofs`]), so both systems stay symmetric positive definite.
 
 pub mod anderson;
+pub mod bounded;
 pub mod elasticity;
 pub mod phase;
 
@@ -37,6 +41,22 @@ pub enum SolverError {
     NotFiniteEnergy(&'static str),
     #[error(transparent)]
     Problem(#[from] ProblemError),
+    #[error("the bound-constrained phase-field solve did not converge in {0} steps")]
+    BoundNotConverged(usize),
+}
+
+/// The irreversibility of the phase field across load steps (MODEL.md, Irreversibility).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Irreversibility {
+    /// None (the paper): s heals when the load is removed.
+    None,
+    /// Miehe, Welschinger and Hofacker (2010): each element's driving density is
+    /// max(H, Ψ(u)), H the largest Ψ of the accepted load steps; the phase step stays linear.
+    History,
+    /// s ≤ s_committed node by node, s_committed the phase field of the last accepted load
+    /// step: a bound-constrained phase step.
+    Bound,
 }
 
 /// Acceleration of the staggered iteration.
@@ -88,6 +108,8 @@ pub struct SolverOptions {
     pub phase: PhaseSolver,
     pub acceleration: Acceleration,
     pub anderson_depth: usize,
+    /// How the phase field is kept from healing between accepted load steps.
+    pub irreversibility: Irreversibility,
 }
 
 impl Default for SolverOptions {
@@ -99,6 +121,7 @@ impl Default for SolverOptions {
             phase: PhaseSolver::Cg,
             acceleration: Acceleration::Anderson,
             anderson_depth: 5,
+            irreversibility: Irreversibility::None,
         }
     }
 }
@@ -112,6 +135,7 @@ impl SolverOptions {
             phase: PhaseSolver::Direct,
             acceleration: Acceleration::None,
             anderson_depth: 5,
+            irreversibility: Irreversibility::None,
         }
     }
 }
@@ -132,7 +156,8 @@ pub struct Timings {
     pub elasticity_cg_iterations: usize,
     /// Phase-field half-steps done.
     pub phase_solves: usize,
-    /// Conjugate-gradient iterations on the phase field.
+    /// Conjugate-gradient iterations on the phase field (with bounds on s: the steps of the
+    /// bound-constrained solver, [`bounded`]).
     pub phase_cg_iterations: usize,
     /// Staggered iterations whose next iterate Anderson acceleration extrapolated, and times
     /// its safeguard dropped the history (a growing residual or an untrusted step).
@@ -187,6 +212,18 @@ pub struct Outcome {
     pub stopped: bool,
 }
 
+/// A state with the irreversibility data committed with it ([`Staggered::snapshot`]), to
+/// go back to ([`Staggered::restore`]): what a protocol holds when it may retreat.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    /// (u, s).
+    pub state: State,
+    /// The committed history H per element (empty unless `history`).
+    pub history: Vec<f64>,
+    /// The committed phase field per node (empty unless `bound`).
+    pub committed_phase: Vec<f64>,
+}
+
 /// Both half-steps of a problem, its state (u, s) and the loads at the current load factor.
 pub struct Staggered {
     discretisation: Discretisation,
@@ -212,6 +249,11 @@ pub struct Staggered {
     s_next: Vec<f64>,
     /// The plain image S(U(x)) of the last accelerated iterate, kept for the safeguard.
     s_plain: Vec<f64>,
+    /// `history`: H per element, the largest driving density of the accepted steps
+    /// (J/m³ per metre of thickness); empty otherwise.
+    history: Vec<f64>,
+    /// `bound`: the phase field of the last accepted step, per node; empty otherwise.
+    committed_phase: Vec<f64>,
 }
 
 impl Staggered {
@@ -260,6 +302,7 @@ impl Staggered {
             fixed_phase.iter().map(|f| f.0),
             &state.s,
             options.phase,
+            options.irreversibility == Irreversibility::Bound,
         )?;
         let mut reference_loads = problem.nodal_loads()?;
         if problem.support == Support::Free {
@@ -284,6 +327,14 @@ impl Staggered {
             s_iterate: vec![0.0; ns],
             s_next: vec![0.0; ns],
             s_plain: vec![0.0; ns],
+            history: match options.irreversibility {
+                Irreversibility::History => vec![0.0; mesh.triangles().len()],
+                _ => Vec::new(),
+            },
+            committed_phase: match options.irreversibility {
+                Irreversibility::Bound => state.s.clone(),
+                _ => Vec::new(),
+            },
             discretisation,
             options,
             elasticity,
@@ -397,6 +448,60 @@ impl Staggered {
         self.set_phase_field(&state.s);
     }
 
+    /// Accepts the current state as the end of a load step (MODEL.md, Irreversibility):
+    /// `history` raises H to max(H, Ψ(u)) element by element, `bound` makes the current s the
+    /// bound of the steps to come; `none` does nothing. The protocols call it after every
+    /// accepted load step.
+    pub fn commit(&mut self) {
+        match self.options.irreversibility {
+            Irreversibility::None => {}
+            Irreversibility::History => {
+                let problem = &self.discretisation.problem;
+                let el = &self.discretisation.elements;
+                for (t, nodes) in problem.mesh.triangles().iter().enumerate() {
+                    let psi = problem
+                        .material
+                        .driving_density(el.strain(t, *nodes, &self.state.u));
+                    self.history[t] = self.history[t].max(psi);
+                }
+            }
+            Irreversibility::Bound => self.committed_phase.copy_from_slice(&self.state.s),
+        }
+    }
+
+    /// The state and the committed irreversibility data, to [`Staggered::restore`] later.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            state: self.state.clone(),
+            history: self.history.clone(),
+            committed_phase: self.committed_phase.clone(),
+        }
+    }
+
+    /// Goes back to a snapshot of a solver of the same problem and options: the state on
+    /// the free dofs (as [`Staggered::set_state`]) and the committed data.
+    pub fn restore(&mut self, snapshot: &Snapshot) {
+        self.set_state(&snapshot.state);
+        if self.history.len() == snapshot.history.len() {
+            self.history.copy_from_slice(&snapshot.history);
+        }
+        if self.committed_phase.len() == snapshot.committed_phase.len() {
+            self.committed_phase
+                .copy_from_slice(&snapshot.committed_phase);
+        }
+    }
+
+    /// The committed history H per element (empty unless `history`), J/m³ per metre of
+    /// thickness.
+    pub fn history(&self) -> &[f64] {
+        &self.history
+    }
+
+    /// The committed phase field per node (empty unless `bound`).
+    pub fn committed_phase(&self) -> &[f64] {
+        &self.committed_phase
+    }
+
     /// Sets the accuracy of the iterative linear solves from the staggered tolerance ϵ
     /// (1e-3·ϵ, within [1e-15, 1e-8]); [`Staggered::minimise`] does this itself.
     pub fn set_linear_tolerance_for(&mut self, staggered_tolerance: f64) {
@@ -439,6 +544,10 @@ impl Staggered {
             &self.state.u,
             &mut self.state.s,
             &mut self.driving,
+            phase::Committed {
+                history: (!self.history.is_empty()).then_some(&self.history[..]),
+                upper: (!self.committed_phase.is_empty()).then_some(&self.committed_phase[..]),
+            },
             self.linear_tolerance,
             &mut self.timings,
         )
@@ -511,6 +620,9 @@ impl Staggered {
                     self.s_plain.copy_from_slice(self.phase.unknowns());
                     potential_to_beat = Some(self.total_potential());
                 }
+                // An extrapolated iterate may leave the bounds: project it back.
+                let upper = (!self.committed_phase.is_empty()).then_some(&self.committed_phase[..]);
+                self.phase.project(&mut self.s_next, upper);
                 self.s_iterate.copy_from_slice(&self.s_next);
                 self.phase.set_unknowns(&self.s_next, &mut self.state.s);
             }
