@@ -216,6 +216,10 @@ fn report_survives_loads_near_the_largest_double() {
     if o.status.success() {
         let stats = std::fs::read_to_string(rep.join("stats.json")).unwrap();
         assert!(!stats.contains("inf") && !stats.contains("NaN"), "{stats}");
+        // Loads in shortest form, not 309 digits.
+        let printed = String::from_utf8_lossy(&o.stdout);
+        assert!(printed.contains("1e305"), "{printed}");
+        assert!(printed.len() < 400, "{printed}");
     }
 }
 

@@ -29,12 +29,21 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
             .iter()
             .find(|q| q.percent == 50.0)
             .map_or(f64::NAN, |q| q.value);
+        // One decimal for loads of ordinary size; the shortest exponent form beyond.
+        let kn = |v: f64| {
+            let v = v / 1e3;
+            if v.abs() < 1e9 {
+                format!("{v:.1}")
+            } else {
+                floecrack::config::shown(v)
+            }
+        };
         line += &format!(
-            "; critical load min {:.1}, median {:.1}, max {:.1}, mean {:.1} kN/m",
-            l.min / 1e3,
-            median / 1e3,
-            l.max / 1e3,
-            l.mean / 1e3
+            "; critical load min {}, median {}, max {}, mean {} kN/m",
+            kn(l.min),
+            kn(median),
+            kn(l.max),
+            kn(l.mean)
         );
     }
     for (name, c) in [
