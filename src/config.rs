@@ -6,7 +6,7 @@
 //! [`Config::resolve`] every optional field holds the value the run will use, so writing the
 //! resolved configuration back out reproduces the run exactly.
 
-pub use crate::material::{Lame, PsiForm};
+pub use crate::material::{Lame, PsiForm, Split, SplitMode};
 pub use crate::mesh::Diagonal;
 pub use crate::problem::{PhaseBoundary, PhaseMass, Support};
 pub use crate::protocols::{Search, StartFrom};
@@ -264,6 +264,10 @@ pub struct MaterialConfig {
     pub residual_stiffness: f64,
     pub lame: Lame,
     pub psi: PsiForm,
+    /// The tension–compression split of Ψ (MODEL.md, Tension–compression split).
+    pub split: Split,
+    /// How the split enters the displacement half-step.
+    pub split_mode: SplitMode,
     /// ρ in kg/m³ (free floes' rigid-body inertia, fragment masses).
     pub density: f64,
 }
@@ -279,6 +283,8 @@ impl Default for MaterialConfig {
             residual_stiffness: PAPER_RESIDUAL_STIFFNESS,
             lame: Lame::Paper,
             psi: PsiForm::Consistent,
+            split: Split::None,
+            split_mode: SplitMode::Full,
             density: ICE_DENSITY,
         }
     }
@@ -293,6 +299,8 @@ impl From<&MaterialConfig> for crate::material::Material {
         material.length_scale = m.length_scale;
         material.residual_stiffness = m.residual_stiffness;
         material.psi = m.psi;
+        material.split = m.split;
+        material.split_mode = m.split_mode;
         material.density = m.density;
         material
     }
@@ -798,6 +806,16 @@ impl Config {
             return Err(ConfigError::key(
                 "material.residual_stiffness",
                 format!("must be much smaller than 1, got {}", m.residual_stiffness),
+            ));
+        }
+        if m.split != Split::None && m.psi == PsiForm::PaperLiteral {
+            // With a split Ψ⁺ drives the phase field; the literal eq. 2 has no such part.
+            return Err(ConfigError::key(
+                "material.split",
+                format!(
+                    "`{}` needs material.psi = \"consistent\", got material.psi = \"paper-literal\"",
+                    m.split.name()
+                ),
             ));
         }
         let t = &self.thickness;

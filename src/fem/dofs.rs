@@ -150,6 +150,20 @@ impl<const K: usize, const P: usize> ElementScatter<K, P> {
         &self.local[t]
     }
 
+    /// Adds the lower triangle of the element matrix `m` of element `t` to `values`, without
+    /// lifting (for a correction that vanishes on the fixed dofs).
+    #[inline]
+    pub fn add_matrix(&self, t: usize, m: &[[f64; K]; K], values: &mut [f64]) {
+        let pos = &self.positions[t];
+        for p in 0..K {
+            for q in 0..=p {
+                if let Some(ix) = pos[lower(p, q)].get() {
+                    values[ix] += m[p][q];
+                }
+            }
+        }
+    }
+
     /// Adds the element matrix `m` of element `t` (full and symmetric in value; the lower
     /// triangle goes into `values`) and lifts the fixed values `x` (the full vector of the
     /// field) to `rhs`: rhs_p −= m_pq x_q for every free p and fixed q.

@@ -3,7 +3,7 @@
 //! history field) changes a kernel and nothing of the assembly around it.
 
 use super::{Elements, sym3, unit_stiffness};
-use crate::material::Material;
+use crate::material::{Material, split};
 use crate::problem::PhaseMass;
 
 /// The degraded elasticity matrix of element `t` for the nodal phase values `s`:
@@ -23,6 +23,59 @@ pub fn elasticity_matrix(
         }
     }
     k
+}
+
+/// The element of the full split's displacement step (MODEL.md, Tension–compression split)
+/// at the strain `e` of element `t`: the tangent Bᵀ(w⁺D⁺ + w⁻D⁻)B (N/m), the internal
+/// force Bᵀ(w⁺σ⁺ + w⁻σ⁻) (N, per local dof 2i + a) and the energy w⁺Ψ⁺ + w⁻Ψ⁻ (J), with
+/// w⁺ = ∫(s²+η)h and w⁻ = ∫h. The tangent is symmetric positive semidefinite and returned in
+/// full.
+#[inline]
+pub fn split_elasticity(
+    elements: &Elements,
+    t: usize,
+    s: [f64; 3],
+    e: [f64; 3],
+    material: &Material,
+) -> ([[f64; 6]; 6], [f64; 6], f64) {
+    let degraded = elements.degraded_thickness(t, s, material.residual_stiffness);
+    let intact = elements.thickness_integral[t];
+    let r = material.split_response(e);
+    let full = split::isotropic_tangent(material.lambda, material.mu);
+    let mut d = [[0.0; 3]; 3];
+    let mut sigma = [0.0; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            d[i][j] = degraded * r.tangent_plus[i][j] + intact * (full[i][j] - r.tangent_plus[i][j]);
+        }
+        sigma[i] = degraded * r.stress_plus[i] + intact * r.stress_minus[i];
+    }
+    // B: rows [ε11, ε22, 2ε12], column 2i + a for component a of node i.
+    let g = &elements.grad[t];
+    let mut b = [[0.0; 6]; 3];
+    for i in 0..3 {
+        b[0][2 * i] = g[i][0];
+        b[1][2 * i + 1] = g[i][1];
+        b[2][2 * i] = g[i][1];
+        b[2][2 * i + 1] = g[i][0];
+    }
+    let mut db = [[0.0; 6]; 3];
+    for i in 0..3 {
+        for q in 0..6 {
+            db[i][q] = (0..3).map(|j| d[i][j] * b[j][q]).sum();
+        }
+    }
+    let mut k = [[0.0; 6]; 6];
+    let mut force = [0.0; 6];
+    for p in 0..6 {
+        for q in 0..=p {
+            k[p][q] = (0..3).map(|i| b[i][p] * db[i][q]).sum();
+            k[q][p] = k[p][q];
+        }
+        force[p] = (0..3).map(|i| b[i][p] * sigma[i]).sum();
+    }
+    let energy = degraded * r.energy_plus + intact * r.energy_minus;
+    (k, force, energy)
 }
 
 /// The phase-field matrix of element `t` (eq. 7 times w, integrated): ℓ∫∇N_i·∇N_j +

@@ -9,7 +9,9 @@ use crate::fem::{Discretisation, kernels, sym3, unit_stiffness};
 use crate::fem::{Elements, elasticity_dofs};
 use crate::problem::State;
 
-/// ∫ (s²+η) Ψ(u) dx, J (Ψ = ½σ:ε, whatever drives the phase field).
+/// The elastic energy the displacement half-step minimises, J: ∫ (s²+η) Ψ(u) dx (Ψ = ½σ:ε,
+/// whatever drives the phase field) without a split or with the hybrid one, and
+/// ∫ (s²+η) Ψ⁺(u) + Ψ⁻(u) dx with the full split (MODEL.md, Tension–compression split).
 pub fn elastic_energy(d: &Discretisation, state: &State) -> f64 {
     let (mesh, el, material) = (&d.problem.mesh, &d.elements, &d.problem.material);
     let eta = material.residual_stiffness;
@@ -18,8 +20,11 @@ pub fn elastic_energy(d: &Discretisation, state: &State) -> f64 {
         .enumerate()
         .map(|(t, nodes)| {
             let strain = el.strain(t, *nodes, &state.u);
-            el.degraded_thickness(t, nodes.map(|n| state.s[n]), eta)
-                * material.energy_density(strain)
+            material.element_energy(
+                strain,
+                el.degraded_thickness(t, nodes.map(|n| state.s[n]), eta),
+                el.thickness_integral[t],
+            )
         })
         .sum()
 }
@@ -43,7 +48,8 @@ pub fn external_work(loads: &[f64], u: &[f64]) -> f64 {
 }
 
 /// Σ_d w_d (K(s) u)_d over the dofs with a non-zero weight in `weights` (one per
-/// displacement dof): the elastic force of the ice on those dofs, N. With the weights of a
+/// displacement dof): the elastic force of the ice on those dofs, N (with the full split,
+/// the internal force of its energy instead of K(s)u). With the weights of a
 /// patch's nodes along a unit direction it is the force the floe transmits through that
 /// patch in that direction; at a free dof it equals the applied load (equilibrium), at a held
 /// one it is the support's reaction plus the applied load.
@@ -54,6 +60,15 @@ pub fn elastic_force(d: &Discretisation, state: &State, weights: &[f64]) -> f64 
     for (t, nodes) in mesh.triangles().iter().enumerate() {
         let local = elasticity_dofs(nodes);
         if local.iter().all(|&dof| weights[dof] == 0.0) {
+            continue;
+        }
+        if !material.linear_elasticity() {
+            let strain = el.strain(t, *nodes, &state.u);
+            let (_, force, _) =
+                kernels::split_elasticity(el, t, nodes.map(|n| state.s[n]), strain, material);
+            for p in 0..6 {
+                total += weights[local[p]] * force[p];
+            }
             continue;
         }
         let weight = el.degraded_thickness(t, nodes.map(|n| state.s[n]), eta);
@@ -87,7 +102,8 @@ pub fn reaction(d: &Discretisation, state: &State, loads: &[f64], weights: &[f64
 }
 
 /// Per element: Ψ = ½σ:ε for the element's mean thickness (J/m²) and the degraded membrane
-/// stress (s²+η)·h·σ averaged over the element (N/m; xx, yy, xy).
+/// stress (s²+η)·h·σ averaged over the element (N/m; xx, yy, xy); with the full split the
+/// stress is (s²+η)·h·σ⁺ + h·σ⁻, the stress of the energy the u-step minimises.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ElementFields {
     /// Ψ per element, J/m².
@@ -107,9 +123,15 @@ pub fn element_fields(d: &Discretisation, state: &State) -> ElementFields {
         let strain = el.strain(t, *nodes, &state.u);
         let mean_h = el.thickness_integral[t] / el.area[t];
         psi.push(material.energy_density(strain) * mean_h);
-        let weight = el.degraded_thickness(t, nodes.map(|n| state.s[n]), eta) / el.area[t];
-        let sigma = material.stress(strain);
-        stress.push(sigma.map(|c| weight * c));
+        let degraded = el.degraded_thickness(t, nodes.map(|n| state.s[n]), eta);
+        if material.linear_elasticity() {
+            let weight = degraded / el.area[t];
+            let sigma = material.stress(strain);
+            stress.push(sigma.map(|c| weight * c));
+        } else {
+            let sigma = material.element_stress(strain, degraded, el.thickness_integral[t]);
+            stress.push(sigma.map(|c| c / el.area[t]));
+        }
     }
     ElementFields { psi, stress }
 }

@@ -33,6 +33,11 @@ pub enum SolverError {
     NotFinite(&'static str),
     #[error(transparent)]
     Problem(#[from] ProblemError),
+    #[error("the {what} did not converge in {iterations} iterations")]
+    NotConverged {
+        what: &'static str,
+        iterations: usize,
+    },
 }
 
 /// Acceleration of the staggered iteration.
@@ -126,6 +131,9 @@ pub struct Timings {
     pub elasticity_factorizations: usize,
     /// Conjugate-gradient iterations with the lagged elasticity factor.
     pub elasticity_cg_iterations: usize,
+    /// Newton iterations of the full tension–compression split's displacement steps (each
+    /// one linear solve; 0 when the step is linear).
+    pub elasticity_newton_iterations: usize,
     /// Phase-field half-steps done.
     pub phase_solves: usize,
     /// Conjugate-gradient iterations on the phase field.
@@ -152,6 +160,8 @@ impl Timings {
                 + other.elasticity_factorizations,
             elasticity_cg_iterations: self.elasticity_cg_iterations
                 + other.elasticity_cg_iterations,
+            elasticity_newton_iterations: self.elasticity_newton_iterations
+                + other.elasticity_newton_iterations,
             phase_solves: self.phase_solves + other.phase_solves,
             phase_cg_iterations: self.phase_cg_iterations + other.phase_cg_iterations,
             anderson_steps: self.anderson_steps + other.anderson_steps,
@@ -198,6 +208,8 @@ pub struct Staggered {
     scaled_dofs: Vec<(usize, f64)>,
     /// The driving energy density per element, per metre of thickness (J/m³).
     driving: Vec<f64>,
+    /// Per node: whether Ψ⁺ < Ψ⁻ on every element around it (the hybrid split's reset).
+    compression_dominated: Vec<bool>,
     timings: Timings,
     /// Accuracy of the iterative linear solves (see [`LINEAR_TOLERANCE_FRACTION`]).
     linear_tolerance: f64,
@@ -270,6 +282,7 @@ impl Staggered {
             loads: vec![0.0; 2 * nn],
             reference_loads,
             driving: vec![0.0; mesh.triangles().len()],
+            compression_dominated: vec![false; nn],
             timings: Timings::default(),
             linear_tolerance: 1e-11,
             anderson: match options.acceleration {
@@ -425,7 +438,8 @@ impl Staggered {
         )
     }
 
-    /// Half-step (b): minimises over s for the current u (eq. 7).
+    /// Half-step (b): minimises over s for the current u (eq. 7); with the hybrid split,
+    /// then resets s to 1 where compression dominates ([`Staggered::hybrid_reset`]).
     pub fn solve_phase(&mut self) -> Result<(), SolverError> {
         let problem = &self.discretisation.problem;
         self.phase.solve(
@@ -437,7 +451,36 @@ impl Staggered {
             &mut self.driving,
             self.linear_tolerance,
             &mut self.timings,
-        )
+        )?;
+        if problem.material.hybrid_reset() {
+            self.hybrid_reset();
+        }
+        Ok(())
+    }
+
+    /// The hybrid split's constraint Ψ⁺ < Ψ⁻ ⇒ s = 1 (Ambati, Gerasimov & De Lorenzis 2015;
+    /// MODEL.md, Tension–compression split), made nodal: a free node is reset to s = 1 when
+    /// Ψ⁺ < Ψ⁻ on every element around it, so that damage stays possible wherever any
+    /// element next to the node is tension-dominated.
+    fn hybrid_reset(&mut self) {
+        let problem = &self.discretisation.problem;
+        let (mesh, elements, material) = (&problem.mesh, &self.discretisation.elements, &problem.material);
+        self.compression_dominated.iter_mut().for_each(|c| *c = true);
+        for (t, nodes) in mesh.triangles().iter().enumerate() {
+            let r = material.split_response(elements.strain(t, *nodes, &self.state.u));
+            if r.energy_plus >= r.energy_minus {
+                for &n in nodes {
+                    self.compression_dominated[n] = false;
+                }
+            }
+        }
+        let dofs = self.phase.dofs();
+        for (n, &reset) in self.compression_dominated.iter().enumerate() {
+            if reset && !dofs.is_fixed(n) {
+                self.state.s[n] = 1.0;
+            }
+        }
+        self.phase.warm_start(&self.state.s);
     }
 
     /// Runs staggered iterations (a), (b) until max|s − s_prev| < ϵ, `max_iterations` are
@@ -515,7 +558,7 @@ impl Staggered {
         Ok(outcome)
     }
 
-    /// ∫ (s²+η) Ψ(u) dx, J (Ψ = ½σ:ε, whatever drives the phase field).
+    /// The elastic energy the displacement half-step minimises ([`post::elastic_energy`]), J.
     pub fn elastic_energy(&self) -> f64 {
         post::elastic_energy(&self.discretisation, &self.state)
     }
