@@ -34,6 +34,14 @@ const LAGGED_REFACTOR_AFTER: usize = 3;
 /// one or two more (measured: 2 to 6 per half-step on the test floes).
 const NEWTON_MAX_ITERATIONS: usize = 50;
 
+/// A Newton correction within this factor of the target that did not halve the previous
+/// one has reached the round-off floor of the residual.
+const ROUND_OFF_FLOOR: f64 = 100.0;
+
+/// Relative size of the round-off in Π_u: a sum of ~1e4 element terms with relative
+/// errors of 1e-16 each.
+const ENERGY_ROUND_OFF: f64 = 1e-14;
+
 /// The sufficient decrease of the Armijo line search: Π_u(u + αδ) ≤ Π_u(u) − c·α·(−∇Π_u·δ).
 const ARMIJO_FRACTION: f64 = 1e-4;
 
@@ -82,6 +90,11 @@ pub struct ElasticityStep {
     s_at_factor: Vec<f64>,
     /// A trial displacement of the full split's line search (all dofs).
     trial: Vec<f64>,
+    /// The last Newton solve's residual max|f − f_int(u)| over the free dofs (N) and its
+    /// energy Π_u (J) at each iterate, the last entry the accepted state's energy before
+    /// the final full step.
+    newton_residuals: Vec<f64>,
+    newton_energies: Vec<f64>,
 }
 
 impl ElasticityStep {
@@ -106,6 +119,8 @@ impl ElasticityStep {
             refactor_next: false,
             s_at_factor: vec![1.0; mesh.node_count()],
             trial: vec![0.0; 2 * mesh.node_count()],
+            newton_residuals: Vec::with_capacity(NEWTON_MAX_ITERATIONS),
+            newton_energies: Vec::with_capacity(NEWTON_MAX_ITERATIONS),
             dofs,
             scatter,
             system,
@@ -120,6 +135,19 @@ impl ElasticityStep {
     /// Unknowns of the system and entries of its Cholesky factor (0 before the first).
     pub fn sizes(&self) -> (usize, usize) {
         (self.system.size(), self.system.factor_nnz())
+    }
+
+    /// The residuals max|f − f_int(u)| (N) at the iterates of the last Newton solve (the
+    /// full split's displacement step), the first at the starting u; empty when the step
+    /// is linear.
+    pub fn newton_residuals(&self) -> &[f64] {
+        &self.newton_residuals
+    }
+
+    /// The energies Π_u (J) of the iterates of the last Newton solve, as
+    /// [`ElasticityStep::newton_residuals`].
+    pub fn newton_energies(&self) -> &[f64] {
+        &self.newton_energies
     }
 
     /// Replaces the warm start by the free entries of `u`.
@@ -242,6 +270,9 @@ impl ElasticityStep {
     ) -> Result<(), SolverError> {
         timings.elasticity_solves += 1;
         let mut energy = split_potential(mesh, elements, material, s, loads, u);
+        let mut last_correction = f64::INFINITY;
+        self.newton_residuals.clear();
+        self.newton_energies.clear();
         for _ in 0..NEWTON_MAX_ITERATIONS {
             let started = Instant::now();
             self.dofs.gather(loads, &mut self.rhs);
@@ -260,6 +291,9 @@ impl ElasticityStep {
             }
             timings.elasticity_assembly += started.elapsed().as_secs_f64();
             timings.elasticity_newton_iterations += 1;
+            self.newton_residuals
+                .push(self.rhs.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+            self.newton_energies.push(energy);
             let scale = u.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             self.unknowns.iter_mut().for_each(|v| *v = 0.0);
             self.solve_system(s, material.residual_stiffness, linear_tolerance * scale, timings)?;
@@ -269,14 +303,24 @@ impl ElasticityStep {
                 self.trial[dof] += self.unknowns[k];
             }
             let new_scale = self.trial.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            if correction <= linear_tolerance * new_scale {
-                // Within the linear solves' accuracy of the minimiser: take the full step
-                // (its energy change is below round-off of Π_u, so no test could judge it).
+            let target = linear_tolerance * new_scale;
+            // −∇Π_u·δ = rhs·δ ≥ 0 (δ solves an SPD system with right-hand side −∇Π_u), and
+            // half of it is the decrease of Π_u that the quadratic model predicts.
+            let descent: f64 = self.rhs.iter().zip(&self.unknowns).map(|(r, d)| r * d).sum();
+            // Converged: the correction is within the linear solves' accuracy of the
+            // minimiser; or the predicted decrease is below the round-off of Π_u (no line
+            // search could judge the step, and after it the error is the square of an
+            // already negligible one); or the correction sits near the target without Newton
+            // halving it (the round-off floor of the residual f − f_int(u), which with
+            // η = 1e-6 in a cracked floe is about 1e-8 of max|u| in δ). The full step is taken.
+            if correction <= target
+                || 0.5 * descent <= ENERGY_ROUND_OFF * energy.abs()
+                || (correction <= ROUND_OFF_FLOOR * target && correction > 0.5 * last_correction)
+            {
                 u.copy_from_slice(&self.trial);
                 return Ok(());
             }
-            // −∇Π_u·δ = rhs·δ > 0: δ solves an SPD system with right-hand side −∇Π_u.
-            let descent: f64 = self.rhs.iter().zip(&self.unknowns).map(|(r, d)| r * d).sum();
+            last_correction = correction;
             let mut step = 1.0;
             loop {
                 let trial_energy = split_potential(mesh, elements, material, s, loads, &self.trial);

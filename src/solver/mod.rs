@@ -346,6 +346,11 @@ impl Staggered {
         &self.state.s
     }
 
+    /// The displacement half-step (its Newton record, for the full split).
+    pub fn elasticity_step(&self) -> &ElasticityStep {
+        &self.elasticity
+    }
+
     /// Unknowns of the elasticity and phase-field systems.
     pub fn system_sizes(&self) -> (usize, usize) {
         (self.elasticity.sizes().0, self.phase.sizes().0)
