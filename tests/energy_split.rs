@@ -4,6 +4,7 @@
 
 mod common;
 
+use common::floecrack;
 use floecrack::config::{
     Config, LoadingKind, PhaseBoundary, RightEdge, Split, SplitMode, ThicknessKind,
 };
@@ -391,4 +392,90 @@ fn equibiaxial_strain_damages_as_without_a_split_in_tension_and_never_in_compres
             }
         }
     }
+}
+
+/// The critical load (N/m) of the 200 m floe on 10 m cells with a 0.2 m line across it,
+/// clamped on the right and pulled (`sign` = 1) or pushed (−1) on the left by a traction
+/// ramp of 10 kN/m steps, with `split` in `mode`.
+fn line_floe_critical(split: Split, mode: SplitMode, sign: f64) -> Option<f64> {
+    let mut c = Config::default();
+    c.floe.width = 200.0;
+    c.floe.height = 200.0;
+    c.mesh.nx = 20;
+    c.mesh.ny = 20;
+    c.thickness.kind = ThicknessKind::Line;
+    c.material.split = split;
+    c.material.split_mode = mode;
+    c.resolve();
+    let mut paper = paper_problem(&c).expect("the line floe");
+    paper.problem.loads = vec![Load::traction("left", [-sign, 0.0])];
+    let probe: Vec<f64> = paper.probe.iter().map(|w| sign * w).collect();
+    let mut solver = Staggered::new(paper.problem, SolverOptions::default()).expect("set-up");
+    let mut options = RampOptions {
+        start: 50e3,
+        step: 5e3,
+        max: 200e3,
+        criteria: StopCriteria {
+            tolerance: 1e-5,
+            max_iterations: 5000,
+        },
+        ..RampOptions::default()
+    };
+    // Broken when the crack has run across: min s < 1e-3 and max|u| > 0.1 m (the intact floe
+    // moves 2 mm at 60 kN/m, a cracked one 0.3 to 0.8 m). The paper's 1 m waits for the
+    // broken floe's residual stiffness to give way, which the split changes (its crack
+    // band keeps Ψ⁻) and which is not the question here.
+    options.fracture.min_displacement = 0.1;
+    protocols::traction_ramp(&mut solver, &probe, &options, |_, _| {})
+        .expect("the ramp")
+        .critical_load
+}
+
+#[test]
+fn compression_differs_from_tension_only_with_a_split() {
+    // Without a split u → −u is an exact symmetry (Ψ(−ε) = Ψ(ε), a linear u-step): the same
+    // critical load (measured 65 kN/m). With one, compression breaks later or not at all
+    // (measured: 65 kN/m in tension for all four; in compression 85 kN/m with the
+    // volumetric–deviatoric split in both modes, no break up to 200 kN/m with the spectral).
+    let tension = line_floe_critical(Split::None, SplitMode::Full, 1.0);
+    let compression = line_floe_critical(Split::None, SplitMode::Full, -1.0);
+    assert!(tension.is_some());
+    assert_eq!(tension, compression);
+    for split in [Split::VolumetricDeviatoric, Split::Spectral] {
+        for mode in [SplitMode::Full, SplitMode::Hybrid] {
+            let t = line_floe_critical(split, mode, 1.0).expect("tension breaks the floe");
+            let c = line_floe_critical(split, mode, -1.0);
+            assert!(c.is_none_or(|c| c > t), "{split:?} {mode:?}: {t} vs {c:?}");
+        }
+    }
+}
+
+/// Runs the CLI with `args` and checks exit status 2 and a message naming every string of
+/// `names`.
+fn refused(args: &[&str], names: &[&str]) {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let out = dir.path().join("out");
+    let mut full = vec!["run", "--quiet", "--out", out.to_str().expect("UTF-8")];
+    full.extend_from_slice(args);
+    let r = floecrack(&full);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{args:?}: {stderr}");
+    for name in names {
+        assert!(stderr.contains(name), "{args:?}: no `{name}` in {stderr}");
+    }
+    assert!(!out.join("summary.json").exists());
+}
+
+#[test]
+fn bad_split_settings_exit_with_status_2_naming_the_key_and_value() {
+    refused(&["--set", "material.split=tension"], &["material.split", "tension"]);
+    refused(&["--set", "material.split_mode=partial"], &["material.split_mode", "partial"]);
+    refused(
+        &["--set", "material.split=spectral", "--set", "material.psi=paper-literal"],
+        &["material.split", "material.psi", "spectral", "paper-literal"],
+    );
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let path = dir.path().join("bad.toml");
+    std::fs::write(&path, "[material]\nsplit = \"volumetric\"\n").expect("a file");
+    refused(&[path.to_str().expect("UTF-8")], &["split", "volumetric", "line 2"]);
 }

@@ -28,11 +28,16 @@ const LAGGED_MAX_DRIFT: f64 = 0.1;
 /// refactorises first.
 const LAGGED_REFACTOR_AFTER: usize = 3;
 
-/// Newton iterations of the full split's displacement step before giving up: the energy
-/// is piecewise quadratic and convex, so Newton with a line search settles on the final
-/// pattern of tensile and compressive elements in a few iterations and then converges in
-/// one or two more (measured: 2 to 6 per half-step on the test floes).
-const NEWTON_MAX_ITERATIONS: usize = 50;
+/// Newton iterations of one displacement step of the full split at most. The energy is
+/// piecewise quadratic and convex, so Newton with a line search settles on the final
+/// pattern of tensile and compressive elements and then converges in one or two more
+/// iterations (measured: 2 to 10 per half-step while the floe holds). In a floe breaking
+/// under load control the crack band's elements switch between stiffnesses 1 and η across
+/// tr ε = 0 and the line search cuts most steps short (measured: up to several hundred
+/// iterations in the runaway); there the step stops at this cap with the energy lowered,
+/// and the next staggered iteration goes on from its u (counted in
+/// [`Timings::elasticity_newton_capped`]).
+const NEWTON_MAX_ITERATIONS: usize = 100;
 
 /// A Newton correction within this factor of the target that did not halve the previous
 /// one has reached the round-off floor of the residual.
@@ -341,10 +346,8 @@ impl ElasticityStep {
                 }
             }
         }
-        Err(SolverError::NotConverged {
-            what: "displacement Newton iteration",
-            iterations: NEWTON_MAX_ITERATIONS,
-        })
+        timings.elasticity_newton_capped += 1;
+        Ok(())
     }
 
     /// The largest relative change of the degradation s² + η at a node since the last

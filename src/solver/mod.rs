@@ -33,11 +33,6 @@ pub enum SolverError {
     NotFinite(&'static str),
     #[error(transparent)]
     Problem(#[from] ProblemError),
-    #[error("the {what} did not converge in {iterations} iterations")]
-    NotConverged {
-        what: &'static str,
-        iterations: usize,
-    },
 }
 
 /// Acceleration of the staggered iteration.
@@ -134,6 +129,9 @@ pub struct Timings {
     /// Newton iterations of the full tension–compression split's displacement steps (each
     /// one linear solve; 0 when the step is linear).
     pub elasticity_newton_iterations: usize,
+    /// Displacement steps of the full split whose Newton iteration stopped at its cap
+    /// (before converging: in the runaway of a breaking floe), the energy lowered.
+    pub elasticity_newton_capped: usize,
     /// Phase-field half-steps done.
     pub phase_solves: usize,
     /// Conjugate-gradient iterations on the phase field.
@@ -162,6 +160,8 @@ impl Timings {
                 + other.elasticity_cg_iterations,
             elasticity_newton_iterations: self.elasticity_newton_iterations
                 + other.elasticity_newton_iterations,
+            elasticity_newton_capped: self.elasticity_newton_capped
+                + other.elasticity_newton_capped,
             phase_solves: self.phase_solves + other.phase_solves,
             phase_cg_iterations: self.phase_cg_iterations + other.phase_cg_iterations,
             anderson_steps: self.anderson_steps + other.anderson_steps,
