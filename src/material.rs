@@ -222,9 +222,9 @@ mod tests {
                 assert!((r.energy_plus + r.energy_minus - psi).abs() < 1e-14 * psi);
                 let sigma = m.stress(e);
                 let scale = sigma.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                for i in 0..3 {
+                for (i, total) in sigma.iter().enumerate() {
                     let sum = r.stress_plus[i] + r.stress_minus[i];
-                    assert!((sum - sigma[i]).abs() < 1e-14 * scale);
+                    assert!((sum - total).abs() < 1e-14 * scale);
                 }
             }
         }
@@ -242,7 +242,7 @@ mod tests {
                     let r = split::response(split, m.lambda, m.mu, [e, e, 0.0]);
                     let psi = m.energy_density([e, e, 0.0]);
                     assert!((r.energy_plus - psi).abs() <= 1e-15 * psi, "{split:?}");
-                    assert_eq!(r.energy_minus.abs() <= 1e-15 * psi, true);
+                    assert!(r.energy_minus.abs() <= 1e-15 * psi);
                     let c = split::response(split, m.lambda, m.mu, [-e, -e, 0.0]);
                     assert_eq!(c.energy_plus, 0.0, "{split:?}");
                     assert_eq!(c.stress_plus, [0.0; 3], "{split:?}");
@@ -287,7 +287,12 @@ mod tests {
                 }
                 // D⁺ and D⁻ = D − D⁺ are positive semidefinite: the energy is convex.
                 for t in [r.tangent_plus, minus_tangent(&d_full, &r.tangent_plus)] {
-                    for v in [[1.0, 0.0, 0.0], [0.3, -1.0, 0.2], [0.0, 0.0, 1.0], [1.0, 1.0, -0.5]] {
+                    for v in [
+                        [1.0, 0.0, 0.0],
+                        [0.3, -1.0, 0.2],
+                        [0.0, 0.0, 1.0],
+                        [1.0, 1.0, -0.5],
+                    ] {
                         let q: f64 = (0..3)
                             .map(|i| v[i] * (0..3).map(|j| t[i][j] * v[j]).sum::<f64>())
                             .sum();

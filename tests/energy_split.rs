@@ -12,9 +12,9 @@ use floecrack::experiment::paper_problem;
 use floecrack::material::Material;
 use floecrack::mesh::{Diagonal, Mesh};
 use floecrack::problem::{Component, Dirichlet, Load, ModelOptions, PhaseMass, Problem};
-use floecrack::thickness::Thickness;
 use floecrack::protocols::{self, RampOptions, Search};
 use floecrack::solver::{SolverOptions, Staggered, StopCriteria};
+use floecrack::thickness::Thickness;
 
 /// The 200 m floe on 10 m cells with a 0.2 m line, sheared (u2 = D̄ on the left edge, the
 /// right edge clamped: principal strains of both signs everywhere), with `split` in `mode`.
@@ -43,7 +43,13 @@ fn newton_converges_quadratically_and_never_raises_the_energy() {
             .mesh()
             .nodes()
             .iter()
-            .map(|x| if (x[0] - 100.0).abs() < 15.0 { 0.05 } else { 1.0 })
+            .map(|x| {
+                if (x[0] - 100.0).abs() < 15.0 {
+                    0.05
+                } else {
+                    1.0
+                }
+            })
             .collect();
         solver.set_phase_field(&s);
         solver.solve_displacement().expect("Newton");
@@ -52,7 +58,10 @@ fn newton_converges_quadratically_and_never_raises_the_energy() {
         // The line search accepts only steps that lower Π_u (Armijo), so the iterates'
         // energies fall; 1e-12 relative is round-off of a sum over 800 elements.
         for (k, w) in e.windows(2).enumerate() {
-            assert!(w[1] <= w[0] + 1e-12 * w[0].abs(), "{split:?} iterate {k}: {e:?}");
+            assert!(
+                w[1] <= w[0] + 1e-12 * w[0].abs(),
+                "{split:?} iterate {k}: {e:?}"
+            );
         }
         assert!(e[e.len() - 1] < 0.01 * e[0], "{split:?}: {e:?}");
         match split {
@@ -72,9 +81,11 @@ fn newton_converges_quadratically_and_never_raises_the_energy() {
             // 10 is a clear margin between the two.
             _ => {
                 let n = r.len();
-                assert!(n >= 5 && n <= 15, "{r:?}");
+                assert!((5..=15).contains(&n), "{r:?}");
                 let c: Vec<f64> = (n - 4..n - 1).map(|k| r[k + 1] / (r[k] * r[k])).collect();
-                let (lo, hi) = c.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+                let (lo, hi) = c
+                    .iter()
+                    .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
                 assert!(hi < 10.0 * lo, "r = {r:?}, C = {c:?}");
                 assert!(r[n - 1] < 1e-6 * r[n - 4], "r = {r:?}");
             }
@@ -143,7 +154,11 @@ fn branch(m: &Material, split: Split, mode: SplitMode, e1: f64) -> (f64, f64) {
             let sigma22 = |e2: f64| {
                 let (psi, st) = split_parts(m, split, e1, e2);
                 let s = phase(psi);
-                (s, (s * s + eta) * st[1] + st[3], (s * s + eta) * st[0] + st[2])
+                (
+                    s,
+                    (s * s + eta) * st[1] + st[3],
+                    (s * s + eta) * st[0] + st[2],
+                )
             };
             let (mut a, mut b) = (0.0, -e1);
             let sign_a = sigma22(a).1.signum();
@@ -183,9 +198,10 @@ fn peak(m: &Material, split: Split, mode: SplitMode, sign: f64) -> (f64, f64) {
     let f = |e: f64| sign * branch(m, split, mode, sign * e).1;
     let top = 40.0 * peak_strain_no_split(m);
     let values = scan(m, split, mode, sign);
-    let k = 1 + (0..values.len())
-        .max_by(|&a, &b| values[a].total_cmp(&values[b]))
-        .expect("a scan");
+    let k = 1
+        + (0..values.len())
+            .max_by(|&a, &b| values[a].total_cmp(&values[b]))
+            .expect("a scan");
     assert!(k < 2000, "the peak lies beyond the scan");
     let (mut a, mut b) = (top * (k - 1) as f64 / 2000.0, top * (k + 1) as f64 / 2000.0);
     let r = 0.5 * (5f64.sqrt() - 1.0);
@@ -255,7 +271,10 @@ fn homogeneous_uniaxial_branches_match_the_homogeneous_equations() {
     let ratio = (m.uniaxial_modulus() / (m.mu * (1.0 + nu).powi(2))).sqrt();
     let (hybrid, _) = peak(&m, Split::VolumetricDeviatoric, SplitMode::Hybrid, -1.0);
     // η = 1e-6 lowers the peak's s² + η by about η/s² = 2e-6 of the η → 0 closed form.
-    assert!((hybrid / (ratio * tension_peak) - 1.0).abs() < 5e-6, "{hybrid}");
+    assert!(
+        (hybrid / (ratio * tension_peak) - 1.0).abs() < 5e-6,
+        "{hybrid}"
+    );
     assert!((ratio - 1.1832).abs() < 1e-4, "{ratio}");
     for split in [Split::VolumetricDeviatoric, Split::Spectral] {
         for mode in [SplitMode::Full, SplitMode::Hybrid] {
@@ -292,13 +311,23 @@ fn homogeneous_uniaxial_branches_match_the_homogeneous_equations() {
                     // tr ε > 0 in uniaxial tension: Ψ⁺ = Ψ, the no-split branch.
                     assert!((peak / tension_peak - 1.0).abs() < 5e-6, "{mode:?}: {peak}");
                 } else {
-                    assert!(peak > 1.05 * tension_peak, "{split:?} {mode:?} {sign}: {peak}");
+                    assert!(
+                        peak > 1.05 * tension_peak,
+                        "{split:?} {mode:?} {sign}: {peak}"
+                    );
                 }
                 let start = (peak / 1e3).floor() * 1e3 - 4e3;
                 let ramp = homogeneous_ramp(split, mode, sign, start, 1e3, start + 12e3);
                 let breaks = (peak / 1e3).ceil() * 1e3;
-                eprintln!("{split:?} {mode:?} {sign}: peak {peak}, critical {:?}", ramp.critical_load);
-                assert_eq!(ramp.critical_load, Some(breaks), "{split:?} {mode:?} {sign}: peak {peak}");
+                eprintln!(
+                    "{split:?} {mode:?} {sign}: peak {peak}, critical {:?}",
+                    ramp.critical_load
+                );
+                assert_eq!(
+                    ramp.critical_load,
+                    Some(breaks),
+                    "{split:?} {mode:?} {sign}: peak {peak}"
+                );
                 // At the last load held the discrete state is the homogeneous one (a linear
                 // u and a constant s solve both discrete equations exactly): find the
                 // strain of the stable branch at that load by bisection below the peak
@@ -320,7 +349,8 @@ fn homogeneous_uniaxial_branches_match_the_homogeneous_equations() {
                 }
                 let (s_exact, _) = branch(&m, split, mode, sign * lo);
                 assert!(
-                    (record.min_phase - s_exact).abs() < 1e-7 && (record.max_phase - s_exact).abs() < 1e-7,
+                    (record.min_phase - s_exact).abs() < 1e-7
+                        && (record.max_phase - s_exact).abs() < 1e-7,
                     "{split:?} {mode:?} {sign}: s in [{}, {}] vs {s_exact}",
                     record.min_phase,
                     record.max_phase
@@ -345,9 +375,11 @@ fn equibiaxial_strain_damages_as_without_a_split_in_tension_and_never_in_compres
         for mode in [SplitMode::Full, SplitMode::Hybrid] {
             for e in [1e-5, 4e-5, -1e-5, -1e-3] {
                 let mesh = Mesh::rectangle(100.0, 100.0, 6, 6, Diagonal::Right);
-                let mut material = Material::default();
-                material.split = split;
-                material.split_mode = mode;
+                let material = Material {
+                    split,
+                    split_mode: mode,
+                    ..Material::default()
+                };
                 let boundary: Vec<usize> = (0..mesh.node_count())
                     .filter(|&k| {
                         let [x, y] = mesh.nodes()[k];
@@ -355,15 +387,15 @@ fn equibiaxial_strain_damages_as_without_a_split_in_tension_and_never_in_compres
                     })
                     .collect();
                 let nodes = mesh.nodes().to_vec();
-                let mut problem = Problem::new(mesh, Thickness::uniform(1.0), material).model(
-                    ModelOptions {
+                let mut problem =
+                    Problem::new(mesh, Thickness::uniform(1.0), material).model(ModelOptions {
                         phase_boundary: PhaseBoundary::Natural,
                         phase_mass: PhaseMass::Consistent,
-                    },
-                );
+                    });
                 for &k in &boundary {
                     for (c, comp) in [(0, Component::X), (1, Component::Y)] {
-                        problem = problem.dirichlet(Dirichlet::nodes(vec![k], comp, e * nodes[k][c]));
+                        problem =
+                            problem.dirichlet(Dirichlet::nodes(vec![k], comp, e * nodes[k][c]));
                     }
                 }
                 let mut solver = Staggered::new(problem, SolverOptions::default()).expect("set-up");
@@ -468,14 +500,33 @@ fn refused(args: &[&str], names: &[&str]) {
 
 #[test]
 fn bad_split_settings_exit_with_status_2_naming_the_key_and_value() {
-    refused(&["--set", "material.split=tension"], &["material.split", "tension"]);
-    refused(&["--set", "material.split_mode=partial"], &["material.split_mode", "partial"]);
     refused(
-        &["--set", "material.split=spectral", "--set", "material.psi=paper-literal"],
-        &["material.split", "material.psi", "spectral", "paper-literal"],
+        &["--set", "material.split=tension"],
+        &["material.split", "tension"],
+    );
+    refused(
+        &["--set", "material.split_mode=partial"],
+        &["material.split_mode", "partial"],
+    );
+    refused(
+        &[
+            "--set",
+            "material.split=spectral",
+            "--set",
+            "material.psi=paper-literal",
+        ],
+        &[
+            "material.split",
+            "material.psi",
+            "spectral",
+            "paper-literal",
+        ],
     );
     let dir = tempfile::tempdir().expect("a temporary folder");
     let path = dir.path().join("bad.toml");
     std::fs::write(&path, "[material]\nsplit = \"volumetric\"\n").expect("a file");
-    refused(&[path.to_str().expect("UTF-8")], &["split", "volumetric", "line 2"]);
+    refused(
+        &[path.to_str().expect("UTF-8")],
+        &["split", "volumetric", "line 2"],
+    );
 }

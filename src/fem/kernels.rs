@@ -46,7 +46,8 @@ pub fn split_elasticity(
     let mut sigma = [0.0; 3];
     for i in 0..3 {
         for j in 0..3 {
-            d[i][j] = degraded * r.tangent_plus[i][j] + intact * (full[i][j] - r.tangent_plus[i][j]);
+            d[i][j] =
+                degraded * r.tangent_plus[i][j] + intact * (full[i][j] - r.tangent_plus[i][j]);
         }
         sigma[i] = degraded * r.stress_plus[i] + intact * r.stress_minus[i];
     }

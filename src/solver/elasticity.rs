@@ -199,7 +199,12 @@ impl ElasticityStep {
         timings.elasticity_assembly += (assembled - started).as_secs_f64();
         timings.elasticity_solves += 1;
         let scale = self.unknowns.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        self.solve_system(s, material.residual_stiffness, linear_tolerance * scale, timings)?;
+        self.solve_system(
+            s,
+            material.residual_stiffness,
+            linear_tolerance * scale,
+            timings,
+        )?;
         self.dofs.scatter(&self.unknowns, u);
         Ok(())
     }
@@ -301,7 +306,12 @@ impl ElasticityStep {
             self.newton_energies.push(energy);
             let scale = u.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             self.unknowns.iter_mut().for_each(|v| *v = 0.0);
-            self.solve_system(s, material.residual_stiffness, linear_tolerance * scale, timings)?;
+            self.solve_system(
+                s,
+                material.residual_stiffness,
+                linear_tolerance * scale,
+                timings,
+            )?;
             let correction = self.unknowns.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             self.trial.copy_from_slice(u);
             for (k, &dof) in self.dofs.free_dofs().iter().enumerate() {
@@ -311,7 +321,12 @@ impl ElasticityStep {
             let target = linear_tolerance * new_scale;
             // −∇Π_u·δ = rhs·δ ≥ 0 (δ solves an SPD system with right-hand side −∇Π_u), and
             // half of it is the decrease of Π_u that the quadratic model predicts.
-            let descent: f64 = self.rhs.iter().zip(&self.unknowns).map(|(r, d)| r * d).sum();
+            let descent: f64 = self
+                .rhs
+                .iter()
+                .zip(&self.unknowns)
+                .map(|(r, d)| r * d)
+                .sum();
             // Converged: the correction is within the linear solves' accuracy of the
             // minimiser; or the predicted decrease is below the round-off of Π_u (no line
             // search could judge the step, and after it the error is the square of an

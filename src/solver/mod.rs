@@ -469,8 +469,14 @@ impl Staggered {
     /// element next to the node is tension-dominated.
     fn hybrid_reset(&mut self) {
         let problem = &self.discretisation.problem;
-        let (mesh, elements, material) = (&problem.mesh, &self.discretisation.elements, &problem.material);
-        self.compression_dominated.iter_mut().for_each(|c| *c = true);
+        let (mesh, elements, material) = (
+            &problem.mesh,
+            &self.discretisation.elements,
+            &problem.material,
+        );
+        self.compression_dominated
+            .iter_mut()
+            .for_each(|c| *c = true);
         for (t, nodes) in mesh.triangles().iter().enumerate() {
             let r = material.split_response(elements.strain(t, *nodes, &self.state.u));
             if r.energy_plus >= r.energy_minus {
