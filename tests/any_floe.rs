@@ -449,9 +449,11 @@ fn a_scaled_displacement_follows_the_load_factor() {
 /// contact) pressed by two opposite forces of `factor` MN at its top and bottom, each spread
 /// over `width` m of boundary, with the energy split `split` (`"none"`, or a split in
 /// `mode`). The load factor is raised by bisection over 0.05 to 40 MN in 0.05 MN steps until
-/// damage starts (min s < ½, the middle of the crack profile); returns that force (MN) and
-/// the node of min s then.
-fn disc_damage_onset(width: f64, split: &str, mode: &str) -> (f64, [f64; 2]) {
+/// damage starts (min s < ½, the middle of the crack profile; each probe stops as soon as
+/// an iterate has, and s falls monotonically from the held state towards its fixed point);
+/// returns that force (MN) and the node of min s then, or `None` when s stays above ½ up to
+/// 40 MN (or its iteration cycles there: at most 500 staggered iterations a probe).
+fn disc_damage_onset(width: f64, split: &str, mode: &str) -> Option<(f64, [f64; 2])> {
     use floecrack::config::{Config, ConfigSource};
     use floecrack::experiment::Floe;
     let outline: Vec<String> = (0..96)
@@ -490,25 +492,21 @@ fn disc_damage_onset(width: f64, split: &str, mode: &str) -> (f64, [f64; 2]) {
             }
         })
         .expect("the run");
-    let critical = report
-        .critical_load_factor
-        .expect("damage starts below 40 MN");
-    let at = onsets
-        .iter()
-        .find(|(l, _)| *l == critical)
-        .expect("the critical probe")
-        .1;
-    (critical, at)
+    let critical = report.critical_load_factor?;
+    onsets.into_iter().find(|(l, _)| *l == critical)
 }
 
 #[test]
-#[ignore = "the Brazilian disc with and without the split, eight runs: about 2 minutes"]
+#[ignore = "the Brazilian disc with and without the split, ten runs: about 4 minutes"]
 fn brazilian_disc_damage_starts_where_the_split_says() {
-    // Narrow contacts (two fine cells, 5 m): the contact zone is crushed first in every
-    // variant, at a force that rises as less of the contact's compression is degraded.
-    // Wide contacts (a quarter of the radius, 25 m): the paper's model still damages at the
-    // contacts first (its Ψ counts compression), the spectral split first inside the disc on
-    // the loading diameter, where σxx = 2P/(πD) is tensile.
+    // Narrow contacts (two fine cells, 5 m): the contact zone is crushed first, at a force
+    // that rises as less of the contact's compression is degraded: none < volumetric–
+    // deviatoric < spectral. Wide contacts (a quarter of the radius, 25 m): the paper's model
+    // still damages at the contacts first (its Ψ counts compression), the spectral split
+    // first inside the disc on the loading diameter, where σxx = 2P/(πD) is tensile, in a
+    // band along it. "At the contact" is within 6 m of the boundary (the first nodes inside,
+    // s = 1 being held on the boundary, at 2.5 m cells); "on the diameter" within 10 m of
+    // x = 0 (one coarse cell).
     let variants = [
         ("none", "full"),
         ("volumetric-deviatoric", "full"),
@@ -517,17 +515,33 @@ fn brazilian_disc_damage_starts_where_the_split_says() {
         ("spectral", "hybrid"),
     ];
     for width in [5.0, 25.0] {
-        let mut forces = Vec::new();
+        let mut onset = Vec::new();
         for (split, mode) in variants {
-            let (force, at) = disc_damage_onset(width, split, mode);
-            let at_contact = at[1].abs() > 75.0;
-            eprintln!(
-                "width {width} m, {split} {mode}: damage starts at {force} MN, at ({:.1}, {:.1}) m ({})",
-                at[0],
-                at[1],
-                if at_contact { "contact" } else { "inside" }
-            );
-            forces.push((split, mode, force, at, at_contact));
+            let found = disc_damage_onset(width, split, mode);
+            match found {
+                Some((force, at)) => {
+                    let depth = 100.0 - at[0].hypot(at[1]);
+                    eprintln!(
+                        "width {width} m, {split} {mode}: damage starts at {force:.2} MN, min s at ({:.1}, {:.1}) m, {depth:.1} m inside",
+                        at[0], at[1]
+                    );
+                }
+                None => eprintln!("width {width} m, {split} {mode}: no damage up to 40 MN"),
+            }
+            onset.push(found);
+        }
+        let depth = |k: usize| onset[k].map(|(_, at)| 100.0 - at[0].hypot(at[1]));
+        let force = |k: usize| onset[k].map(|(f, _)| f);
+        if width == 5.0 {
+            for k in 0..4 {
+                assert!(depth(k).expect("damage") < 6.0, "{:?}", variants[k]);
+            }
+            assert!(force(0) < force(1) && force(0) < force(2), "{onset:?}");
+            assert!(force(1) < force(3) && force(2) < force(3), "{onset:?}");
+        } else {
+            assert!(depth(0).expect("damage") < 6.0, "{onset:?}");
+            let (_, at) = onset[3].expect("the spectral split damages the disc");
+            assert!(100.0 - at[0].hypot(at[1]) > 6.0 && at[0].abs() < 10.0, "{at:?}");
         }
     }
 }
