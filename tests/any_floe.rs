@@ -541,7 +541,10 @@ fn brazilian_disc_damage_starts_where_the_split_says() {
         } else {
             assert!(depth(0).expect("damage") < 6.0, "{onset:?}");
             let (_, at) = onset[3].expect("the spectral split damages the disc");
-            assert!(100.0 - at[0].hypot(at[1]) > 6.0 && at[0].abs() < 10.0, "{at:?}");
+            assert!(
+                100.0 - at[0].hypot(at[1]) > 6.0 && at[0].abs() < 10.0,
+                "{at:?}"
+            );
         }
     }
 }

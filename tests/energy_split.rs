@@ -530,3 +530,50 @@ fn bad_split_settings_exit_with_status_2_naming_the_key_and_value() {
         &["split", "volumetric", "line 2"],
     );
 }
+
+#[test]
+fn the_total_potential_never_increases_with_the_full_split() {
+    // The full split's half-steps minimise one energy: Newton with a line search in u
+    // (converged to 1e-11 of max|u|), the linear phase equation with Ψ⁺ in s, and Π is the
+    // same energy (post::elastic_energy). So Π falls over every half-step up to round-off
+    // and the Newton tolerance, far below 1e-10 of max|Π| (as the paper model's test).
+    for split in [Split::VolumetricDeviatoric, Split::Spectral] {
+        let mut solver = sheared_floe(split, SplitMode::Full, SolverOptions::plain());
+        let mut pi = vec![solver.total_potential()];
+        for _ in 0..30 {
+            solver.solve_displacement().expect("u");
+            pi.push(solver.total_potential());
+            solver.solve_phase().expect("s");
+            pi.push(solver.total_potential());
+        }
+        let scale = pi.iter().fold(0.0f64, |m, p| m.max(p.abs()));
+        for (k, w) in pi.windows(2).enumerate() {
+            assert!(
+                w[1] <= w[0] + 1e-10 * scale,
+                "{split:?} half-step {k}: {} -> {}",
+                w[0],
+                w[1]
+            );
+        }
+        assert!(pi[pi.len() - 1] < pi[1] - 1e-3 * scale, "{split:?}: {pi:?}");
+        // The element stress is the split's, w⁺σ⁺ + w⁻σ⁻ per area: Ψ± are homogeneous of
+        // degree 2 in ε, so σ±:ε = 2Ψ± (Euler) and ½∫σ:ε is the elastic energy to
+        // round-off. The isotropic (s²+η)σ would give ∫(s²+η)Ψ instead, short by the
+        // undegraded Ψ⁻ of the damaged band.
+        let fields = floecrack::post::element_fields(solver.discretisation(), solver.state());
+        let mesh = solver.mesh();
+        let el = solver.elements();
+        let mut work = 0.0;
+        for (t, nodes) in mesh.triangles().iter().enumerate() {
+            let e = el.strain(t, *nodes, solver.displacement());
+            let st = fields.stress[t];
+            work += el.area[t] * (st[0] * e[0] + st[1] * e[1] + 2.0 * st[2] * e[2]);
+        }
+        let energy = solver.elastic_energy();
+        assert!(
+            (0.5 * work / energy - 1.0).abs() < 1e-10,
+            "{split:?}: {} vs {energy}",
+            0.5 * work
+        );
+    }
+}

@@ -1,7 +1,7 @@
 //! The staggered loop allocates nothing: every buffer, the sparsity patterns and the
 //! symbolic factors are made before it (STYLE.md; the "no allocation in that loop").
 
-use floecrack::config::{Config, ElasticitySolver, PhaseSolver};
+use floecrack::config::{Config, ElasticitySolver, PhaseSolver, Split, SplitMode};
 use floecrack::experiment::Floe;
 use floecrack::solver::StopCriteria;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -39,9 +39,33 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn staggered_iterations_do_not_allocate() {
-    for (elasticity, phase) in [
-        (ElasticitySolver::Reuse, PhaseSolver::Cg),
-        (ElasticitySolver::Direct, PhaseSolver::Direct),
+    // The tension–compression split too: the full mode's Newton solve and the hybrid
+    // reset use buffers made with the solver.
+    for (elasticity, phase, split, mode) in [
+        (
+            ElasticitySolver::Reuse,
+            PhaseSolver::Cg,
+            Split::None,
+            SplitMode::Full,
+        ),
+        (
+            ElasticitySolver::Direct,
+            PhaseSolver::Direct,
+            Split::None,
+            SplitMode::Full,
+        ),
+        (
+            ElasticitySolver::Reuse,
+            PhaseSolver::Cg,
+            Split::Spectral,
+            SplitMode::Full,
+        ),
+        (
+            ElasticitySolver::Reuse,
+            PhaseSolver::Cg,
+            Split::Spectral,
+            SplitMode::Hybrid,
+        ),
     ] {
         let mut c = Config::default();
         c.mesh.nx = 30;
@@ -49,6 +73,8 @@ fn staggered_iterations_do_not_allocate() {
         c.thickness.kind = floecrack::config::ThicknessKind::Dfn;
         c.solver.elasticity_solver = elasticity;
         c.solver.phase_solver = phase;
+        c.material.split = split;
+        c.material.split_mode = mode;
         c.resolve();
         let mut floe = Floe::new(&c).unwrap();
         let solver = floe.solver_mut();
@@ -76,7 +102,7 @@ fn staggered_iterations_do_not_allocate() {
         assert_eq!(
             ALLOCATIONS.load(Ordering::Relaxed),
             0,
-            "{elasticity:?}/{phase:?}: the staggered loop allocated"
+            "{elasticity:?}/{phase:?}/{split:?}/{mode:?}: the staggered loop allocated"
         );
     }
 }
