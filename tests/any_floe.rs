@@ -533,8 +533,8 @@ fn brazilian_disc_damage_starts_where_the_split_says() {
         let depth = |k: usize| onset[k].map(|(_, at)| 100.0 - at[0].hypot(at[1]));
         let force = |k: usize| onset[k].map(|(f, _)| f);
         if width == 5.0 {
-            for k in 0..4 {
-                assert!(depth(k).expect("damage") < 6.0, "{:?}", variants[k]);
+            for (k, variant) in variants.iter().enumerate().take(4) {
+                assert!(depth(k).expect("damage") < 6.0, "{variant:?}");
             }
             assert!(force(0) < force(1) && force(0) < force(2), "{onset:?}");
             assert!(force(1) < force(3) && force(2) < force(3), "{onset:?}");
