@@ -1,7 +1,7 @@
 //! The staggered loop allocates nothing: every buffer, the sparsity patterns and the
 //! symbolic factors are made before it (STYLE.md; the "no allocation in that loop").
 
-use floecrack::config::{Config, ElasticitySolver, PhaseSolver};
+use floecrack::config::{Config, ElasticitySolver, PhaseSolver, Split, SplitMode};
 use floecrack::experiment::Floe;
 use floecrack::solver::StopCriteria;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -39,33 +39,60 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn staggered_iterations_do_not_allocate() {
+    use FractureModel::{At1, At2};
     use floecrack::config::{FractureModel, Irreversibility};
-    // The fast and the plain solvers, and the bound-constrained (AT1 with the bound) and
-    // history phase steps with a commit.
-    for (elasticity, phase, model, irreversibility) in [
+    // The fast and the plain solvers, the bound-constrained (AT1 with the bound) and history
+    // phase steps with a commit, and the tension–compression split: the full mode's Newton
+    // solve and the hybrid reset use buffers made with the solver.
+    let (reuse, cg) = (ElasticitySolver::Reuse, PhaseSolver::Cg);
+    for (elasticity, phase, model, irreversibility, split, mode) in [
         (
-            ElasticitySolver::Reuse,
-            PhaseSolver::Cg,
-            FractureModel::At2,
+            reuse,
+            cg,
+            At2,
             Irreversibility::None,
+            Split::None,
+            SplitMode::Full,
         ),
         (
             ElasticitySolver::Direct,
             PhaseSolver::Direct,
-            FractureModel::At2,
+            At2,
             Irreversibility::None,
+            Split::None,
+            SplitMode::Full,
         ),
         (
-            ElasticitySolver::Reuse,
-            PhaseSolver::Cg,
-            FractureModel::At1,
+            reuse,
+            cg,
+            At1,
             Irreversibility::Bound,
+            Split::None,
+            SplitMode::Full,
         ),
         (
-            ElasticitySolver::Reuse,
-            PhaseSolver::Cg,
-            FractureModel::At2,
+            reuse,
+            cg,
+            At2,
             Irreversibility::History,
+            Split::None,
+            SplitMode::Full,
+        ),
+        (
+            reuse,
+            cg,
+            At2,
+            Irreversibility::None,
+            Split::Spectral,
+            SplitMode::Full,
+        ),
+        (
+            reuse,
+            cg,
+            At2,
+            Irreversibility::None,
+            Split::Spectral,
+            SplitMode::Hybrid,
         ),
     ] {
         let mut c = Config::default();
@@ -76,6 +103,8 @@ fn staggered_iterations_do_not_allocate() {
         c.solver.phase_solver = phase;
         c.material.model = model;
         c.solver.irreversibility = irreversibility;
+        c.material.split = split;
+        c.material.split_mode = mode;
         c.resolve();
         let mut floe = Floe::new(&c).unwrap();
         let solver = floe.solver_mut();
@@ -104,7 +133,7 @@ fn staggered_iterations_do_not_allocate() {
         assert_eq!(
             ALLOCATIONS.load(Ordering::Relaxed),
             0,
-            "{elasticity:?}/{phase:?}/{model:?}/{irreversibility:?}: the staggered loop allocated"
+            "{elasticity:?}/{phase:?}/{model:?}/{irreversibility:?}/{split:?}/{mode:?}: the staggered loop allocated"
         );
     }
 }

@@ -154,6 +154,12 @@ pub struct Timings {
     pub elasticity_factorizations: usize,
     /// Conjugate-gradient iterations with the lagged elasticity factor.
     pub elasticity_cg_iterations: usize,
+    /// Newton iterations of the full tension–compression split's displacement steps (each
+    /// one linear solve; 0 when the step is linear).
+    pub elasticity_newton_iterations: usize,
+    /// Displacement steps of the full split whose Newton iteration stopped at its cap
+    /// (before converging: in the runaway of a breaking floe), the energy lowered.
+    pub elasticity_newton_capped: usize,
     /// Phase-field half-steps done.
     pub phase_solves: usize,
     /// Conjugate-gradient iterations on the phase field (with bounds on s: the steps of the
@@ -181,6 +187,10 @@ impl Timings {
                 + other.elasticity_factorizations,
             elasticity_cg_iterations: self.elasticity_cg_iterations
                 + other.elasticity_cg_iterations,
+            elasticity_newton_iterations: self.elasticity_newton_iterations
+                + other.elasticity_newton_iterations,
+            elasticity_newton_capped: self.elasticity_newton_capped
+                + other.elasticity_newton_capped,
             phase_solves: self.phase_solves + other.phase_solves,
             phase_cg_iterations: self.phase_cg_iterations + other.phase_cg_iterations,
             anderson_steps: self.anderson_steps + other.anderson_steps,
@@ -239,6 +249,8 @@ pub struct Staggered {
     scaled_dofs: Vec<(usize, f64)>,
     /// The driving energy density per element, per metre of thickness (J/m³).
     driving: Vec<f64>,
+    /// Per node: whether Ψ⁺ < Ψ⁻ on every element around it (the hybrid split's reset).
+    compression_dominated: Vec<bool>,
     timings: Timings,
     /// Accuracy of the iterative linear solves (see [`LINEAR_TOLERANCE_FRACTION`]).
     linear_tolerance: f64,
@@ -317,6 +329,7 @@ impl Staggered {
             loads: vec![0.0; 2 * nn],
             reference_loads,
             driving: vec![0.0; mesh.triangles().len()],
+            compression_dominated: vec![false; nn],
             timings: Timings::default(),
             linear_tolerance: 1e-11,
             anderson: match options.acceleration {
@@ -386,6 +399,11 @@ impl Staggered {
     /// The phase field per node.
     pub fn phase_field(&self) -> &[f64] {
         &self.state.s
+    }
+
+    /// The displacement half-step (its Newton record, for the full split).
+    pub fn elasticity_step(&self) -> &ElasticityStep {
+        &self.elasticity
     }
 
     /// Unknowns of the elasticity and phase-field systems.
@@ -534,7 +552,8 @@ impl Staggered {
         )
     }
 
-    /// Half-step (b): minimises over s for the current u (eq. 7).
+    /// Half-step (b): minimises over s for the current u (eq. 7); with the hybrid split,
+    /// then resets s to 1 where compression dominates ([`Staggered::hybrid_reset`]).
     pub fn solve_phase(&mut self) -> Result<(), SolverError> {
         let problem = &self.discretisation.problem;
         self.phase.solve(
@@ -550,7 +569,45 @@ impl Staggered {
             },
             self.linear_tolerance,
             &mut self.timings,
-        )
+        )?;
+        if problem.material.hybrid_reset() {
+            self.hybrid_reset();
+        }
+        Ok(())
+    }
+
+    /// The hybrid split's constraint Ψ⁺ < Ψ⁻ ⇒ s = 1 (Ambati, Gerasimov & De Lorenzis 2015;
+    /// MODEL.md, Tension–compression split), made nodal: a free node is reset to s = 1 when
+    /// Ψ⁺ < Ψ⁻ on every element around it, so that damage stays possible wherever any
+    /// element next to the node is tension-dominated; with the bound of
+    /// `irreversibility = "bound"`, to the committed s instead (a crack that is pressed
+    /// shut does not heal).
+    fn hybrid_reset(&mut self) {
+        let problem = &self.discretisation.problem;
+        let (mesh, elements, material) = (
+            &problem.mesh,
+            &self.discretisation.elements,
+            &problem.material,
+        );
+        self.compression_dominated
+            .iter_mut()
+            .for_each(|c| *c = true);
+        for (t, nodes) in mesh.triangles().iter().enumerate() {
+            let r = material.split_response(elements.strain(t, *nodes, &self.state.u));
+            if r.energy_plus >= r.energy_minus {
+                for &n in nodes {
+                    self.compression_dominated[n] = false;
+                }
+            }
+        }
+        let dofs = self.phase.dofs();
+        for (n, &reset) in self.compression_dominated.iter().enumerate() {
+            if reset && !dofs.is_fixed(n) {
+                // With `irreversibility = "bound"` a reset never heals below the bound.
+                self.state.s[n] = self.committed_phase.get(n).map_or(1.0, |b| b.min(1.0));
+            }
+        }
+        self.phase.warm_start(&self.state.s);
     }
 
     /// Runs staggered iterations (a), (b) until max|s − s_prev| < ϵ, `max_iterations` are
@@ -649,7 +706,7 @@ impl Staggered {
         Ok(())
     }
 
-    /// ∫ (s²+η) Ψ(u) dx, J (Ψ = ½σ:ε, whatever drives the phase field).
+    /// The elastic energy the displacement half-step minimises ([`post::elastic_energy`]), J.
     pub fn elastic_energy(&self) -> f64 {
         post::elastic_energy(&self.discretisation, &self.state)
     }
