@@ -87,3 +87,138 @@ fn a_bad_floe_file_is_refused() {
     assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("floe.geojson"));
 }
+
+/// Whether segments pq and rs cross (proper intersection or touching), in exact orientation
+/// tests on the coordinates as written.
+fn segments_cross(p: [f64; 2], q: [f64; 2], r: [f64; 2], s: [f64; 2]) -> bool {
+    let orient = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
+        ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).signum()
+    };
+    let (d1, d2) = (orient(r, s, p), orient(r, s, q));
+    let (d3, d4) = (orient(p, q, r), orient(p, q, s));
+    d1 * d2 < 0.0 && d3 * d4 < 0.0
+}
+
+/// A closed ring with no two non-adjacent edges crossing.
+fn is_simple(ring: &[[f64; 2]]) -> bool {
+    let n = ring.len() - 1;
+    for i in 0..n {
+        for j in i + 2..n {
+            if i == 0 && j == n - 1 {
+                continue;
+            }
+            if segments_cross(ring[i], ring[i + 1], ring[j], ring[j + 1]) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+#[test]
+fn a_strong_pair_splits_a_disc_with_the_spectral_split() {
+    // The Brazilian test as a DEM would pose it: a disc of radius 100 m (a 48-gon), 1 m
+    // thick, pressed by two opposite contacts of 20 MN spread over 25 m, above the 15 MN at
+    // which the spectral split's disc separates along its loading diameter
+    // (examples/brazilian-disc.toml). Without a split the paper's model crushes it at the
+    // contacts instead (README, `floecrack split`).
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let ring: Vec<Vec<f64>> = (0..=48)
+        .map(|k| {
+            let t = 2.0 * std::f64::consts::PI * (k % 48) as f64 / 48.0;
+            vec![100.0 * t.cos(), 100.0 * t.sin()]
+        })
+        .collect();
+    let floe = serde_json::json!({
+        "type": "Feature",
+        "id": "disc",
+        "properties": {"thickness": 1.0},
+        "geometry": {"type": "Polygon", "coordinates": [ring]}
+    });
+    std::fs::write(dir.path().join("floe.geojson"), floe.to_string()).expect("the floe");
+    std::fs::write(
+        dir.path().join("contacts.csv"),
+        "other_id,Fx,Fy,px,py,torque,overlap\n1,0,-2e7,0,100,0,0.5\n2,0,2e7,0,-100,0,0.5\n",
+    )
+    .expect("the contacts");
+    let out = dir.path().join("out");
+    let r = floecrack(&[
+        "split",
+        dir.path().join("floe.geojson").to_str().expect("UTF-8"),
+        "--contacts",
+        dir.path().join("contacts.csv").to_str().expect("UTF-8"),
+        "--width",
+        "25",
+        "--out",
+        out.to_str().expect("UTF-8"),
+        "--set",
+        "mesh.cell_size=10",
+        "--set",
+        "mesh.fine_cell_size=2.5",
+        "--set",
+        "material.split=spectral",
+        "--set",
+        "loading.step=0.1",
+        "--set",
+        "solver.tolerance=1e-5",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("JSON");
+    assert_eq!(
+        summary["fractured"],
+        Value::Bool(true),
+        "{}",
+        summary["fragments"]
+    );
+    let geo: Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("fragments.geojson")).expect("fragments.geojson"),
+    )
+    .expect("GeoJSON");
+    let pieces: Vec<&Value> = geo["features"]
+        .as_array()
+        .expect("features")
+        .iter()
+        .filter(|f| f["geometry"]["type"] == "Polygon")
+        .collect();
+    assert!(pieces.len() >= 2, "{} pieces", pieces.len());
+    // The pieces tile the disc: their areas sum to the 48-gon's to round-off.
+    let exact = 24.0 * 1e4 * (2.0 * std::f64::consts::PI / 48.0).sin();
+    let total: f64 = pieces
+        .iter()
+        .map(|p| p["properties"]["area"].as_f64().expect("an area"))
+        .sum();
+    assert!((total - exact).abs() < 1e-9 * exact, "{total} vs {exact}");
+    // The two largest pieces are the halves either side of the loading diameter x = 0 (their
+    // centroids on opposite sides), each at least three quarters of the half disc: the
+    // wedges crushed under the contacts (a base of 25 m, about as deep; measured 2000 and
+    // 800 m²) and the band's width (about 10 m, one cell each side) take the rest.
+    let mut halves: Vec<(f64, f64)> = pieces
+        .iter()
+        .map(|p| {
+            let area = p["properties"]["area"].as_f64().expect("an area");
+            let x = p["properties"]["centroid"][0].as_f64().expect("a centroid");
+            (area, x)
+        })
+        .collect();
+    halves.sort_by(|a, b| b.0.total_cmp(&a.0));
+    assert!(halves[0].1 * halves[1].1 < 0.0, "{halves:?}");
+    for (a, _) in &halves[..2] {
+        assert!(*a > 0.75 * exact / 2.0, "{halves:?}");
+    }
+    // Every ring parses back as a closed, simple polygon with the parent's id.
+    for p in &pieces {
+        assert_eq!(p["properties"]["parent"], "disc");
+        for ring in p["geometry"]["coordinates"].as_array().expect("rings") {
+            let ring: Vec<[f64; 2]> = ring
+                .as_array()
+                .expect("a ring")
+                .iter()
+                .map(|v| [v[0].as_f64().expect("x"), v[1].as_f64().expect("y")])
+                .collect();
+            assert!(ring.len() >= 4 && ring.first() == ring.last());
+            assert!(is_simple(&ring), "a self-intersecting ring");
+        }
+    }
+}
