@@ -720,10 +720,18 @@ impl Floe {
                 self.solver = solver;
             }
             if ramp.critical_load.is_none() {
-                warnings.push(format!(
-                    "the traction ramp reached loading.max = {} N/m without complete fracture",
-                    l.max
-                ));
+                // With `[[loads]]` the ramp raises a load factor, not a traction.
+                warnings.push(if c.loads.is_empty() {
+                    format!(
+                        "the traction ramp reached loading.max = {} N/m without complete fracture",
+                        l.max
+                    )
+                } else {
+                    format!(
+                        "the load factor reached loading.max = {} without complete fracture",
+                        l.max
+                    )
+                });
             }
             let fractured = ramp.critical_load.is_some();
             (ramp.steps, ramp.critical_load, None, fractured)
