@@ -108,7 +108,7 @@ pub fn padded_range(values: impl Iterator<Item = f64>, padding: Padding) -> Rang
 }
 
 /// A range for a logarithmic axis over the positive finite `values`: a factor 2 beyond each
-/// end, at most [`MAX_DECADES`] decades below the largest value and within
+/// end, at most twelve decades below the largest value and within
 /// [1/[`AXIS_LIMIT`], [`AXIS_LIMIT`]]; (1e-6, 1) when there are none.
 pub fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values

@@ -10,7 +10,7 @@
 //! separate (it stops inside the floe, the intact ice connects around it) is no interface; it
 //! is reported as a crack inside one fragment ([`Crack::fragments`] names that fragment twice)
 //! when its band, a connected set of broken triangles all in one fragment, is elongated (see
-//! [`internal_cracks`]).
+//! `internal_cracks`).
 
 use std::collections::BTreeMap;
 

@@ -553,7 +553,7 @@ impl Staggered {
     }
 
     /// Half-step (b): minimises over s for the current u (eq. 7); with the hybrid split,
-    /// then resets s to 1 where compression dominates ([`Staggered::hybrid_reset`]).
+    /// then resets s to 1 where compression dominates (the hybrid reset, MODEL.md).
     pub fn solve_phase(&mut self) -> Result<(), SolverError> {
         let problem = &self.discretisation.problem;
         self.phase.solve(
