@@ -44,6 +44,9 @@
 //! # Ok::<(), floecrack::solver::SolverError>(())
 //! ```
 
+/// The crate's version (`floecrack --version`, `summary.json`, `floecrack.__version__`).
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
 pub mod bench;
 pub mod config;
 pub mod ensemble;

@@ -59,6 +59,12 @@ const RUN_FILES: [&str; 7] = [
     "ramp.png",
 ];
 
+/// Removes the files of an earlier run from `dir` (those [`run_recorded`] writes), so that a
+/// folder never mixes two runs.
+pub fn clear_run_files(dir: &Path) -> Result<(), OutputError> {
+    output::remove_earlier(dir, &RUN_FILES, "run")
+}
+
 /// Runs `floe` (freshly set up) and writes its outputs into `dir` (which must exist and be
 /// writable, see [`output::prepare_dir`]). `on_step` sees every load step as it finishes
 /// (its 1-based index and record), to report progress. `summary.json` is written last, so its
@@ -69,7 +75,7 @@ pub fn run_recorded(
     options: RecordOptions,
     mut on_step: impl FnMut(usize, &StepRecord),
 ) -> Result<RecordedRun, RecordError> {
-    output::remove_earlier(dir, &RUN_FILES, "run")?;
+    clear_run_files(dir)?;
     if !options.fields.writes_steps() {
         // Stale step files would not be listed anywhere; an earlier series goes with its
         // collection.
@@ -103,18 +109,33 @@ pub fn run_recorded(
     if let Some(e) = series_error {
         return Err(e.into());
     }
-    output::write_config(&dir.join("config.toml"), config)?;
-    if options.fields.writes_final() {
-        output::write_fields(&dir.join("fields.vtu"), floe)?;
-    }
     if let Some(series) = &series {
         series.write_collection()?;
     }
-    let picture = FloePicture::new(floe, &report);
+    let picture = write_outputs(floe, &report, dir, options.fields.writes_final())?;
+    Ok(RecordedRun { report, picture })
+}
+
+/// Writes the outputs of a finished run of `floe` (its `report`) into `dir`: `config.toml`,
+/// with `fields` `fields.vtu`, the pictures, `fragments.geojson` when the floe broke and,
+/// last, `summary.json`. Returns the picture of the final state. [`run_recorded`] ends with
+/// it; a caller that ran the floe itself (the Python bindings) writes the same files.
+pub fn write_outputs(
+    floe: &Floe,
+    report: &RunReport,
+    dir: &Path,
+    fields: bool,
+) -> Result<FloePicture, RecordError> {
+    let config = floe.config();
+    output::write_config(&dir.join("config.toml"), config)?;
+    if fields {
+        output::write_fields(&dir.join("fields.vtu"), floe)?;
+    }
+    let picture = FloePicture::new(floe, report);
     figures::write_thickness_png(&dir.join("thickness.png"), &picture)?;
     figures::write_phase_png(&dir.join("phase.png"), &picture)?;
     if config.loading.kind == LoadingKind::TractionRamp {
-        figures::write_ramp_png(&dir.join("ramp.png"), &report, &picture.thickness_model)?;
+        figures::write_ramp_png(&dir.join("ramp.png"), report, &picture.thickness_model)?;
     }
     if report.fractured || report.fragments.count > 1 || !report.fragments.cracks.is_empty() {
         // The pieces and cracks in the floe's own frame (a GeoJSON floe's coordinates).
@@ -129,6 +150,6 @@ pub fn run_recorded(
         text.push('\n');
         output::write_atomic(&dir.join("fragments.geojson"), text.as_bytes())?;
     }
-    output::write_summary(&dir.join("summary.json"), &report)?;
-    Ok(RecordedRun { report, picture })
+    output::write_summary(&dir.join("summary.json"), report)?;
+    Ok(picture)
 }

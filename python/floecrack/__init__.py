@@ -1,0 +1,442 @@
+"""floecrack: phase-field brittle fracture of sea-ice floes, from Python.
+
+A thin layer over the floecrack Rust crate: a :class:`Floe` is a configuration (the same
+sections and keys as the TOML file of ``floecrack run``, see the main README's configuration
+reference), :meth:`Floe.run` solves it with the GIL released and returns a :class:`Result`
+whose fields are numpy arrays and whose pieces and cracks are geometries
+(``shapely.geometry.shape(piece)`` works).
+
+Example::
+
+    import floecrack
+    floe = floecrack.Floe.rectangle(1000, 1000, 20, 20)
+    result = floe.ramp(start=5e3, step=5e3)
+    print(result.critical_load, "N/m", len(result.pieces), "pieces")
+
+Bad input raises ``ValueError`` (or ``TypeError``) with the command line's message, naming
+the key; a failure of the solver raises :class:`NumericalError`.
+"""
+
+import copy
+import json
+import math
+import os
+import tempfile
+
+from . import _native
+from ._native import NumericalError
+
+__version__ = _native.__version__
+
+__all__ = [
+    "Crack",
+    "Floe",
+    "NumericalError",
+    "Piece",
+    "Result",
+    "split",
+    "__version__",
+]
+
+
+def _merge(base, extra):
+    """Merges the nested dict ``extra`` into ``base`` (in place) and returns ``base``."""
+    for key, value in extra.items():
+        if isinstance(value, dict) and isinstance(base.get(key), dict):
+            _merge(base[key], value)
+        else:
+            base[key] = copy.deepcopy(value)
+    return base
+
+
+def _geometry(geometry, argument="geometry"):
+    """The GeoJSON Polygon dict of ``geometry``: an object with ``__geo_interface__`` (a
+    shapely Polygon) or a GeoJSON Polygon, Feature or FeatureCollection with one polygon."""
+    if hasattr(geometry, "__geo_interface__"):
+        geometry = geometry.__geo_interface__
+    if not isinstance(geometry, dict):
+        raise TypeError(
+            f"`{argument}`: expected a GeoJSON dict or an object with __geo_interface__ "
+            f"(a shapely Polygon), got {type(geometry).__name__}"
+        )
+    kind = geometry.get("type")
+    if kind == "FeatureCollection":
+        features = geometry.get("features") or []
+        if len(features) != 1:
+            raise ValueError(
+                f"`{argument}`: a FeatureCollection must hold exactly one feature, "
+                f"it holds {len(features)}"
+            )
+        return _geometry(features[0], argument)
+    if kind == "Feature":
+        return _geometry(geometry.get("geometry"), argument)
+    if kind != "Polygon":
+        raise ValueError(f"`{argument}`: expected a Polygon, got a {kind!r} geometry")
+    return geometry
+
+
+def _ring(points):
+    """A GeoJSON ring as a list of [x, y] without the repeated closing vertex."""
+    ring = [[float(p[0]), float(p[1])] for p in points]
+    if len(ring) > 1 and ring[0] == ring[-1]:
+        ring.pop()
+    return ring
+
+
+def _thickness(thickness):
+    """The ``[thickness]`` section of a ``thickness`` argument."""
+    if thickness is None:
+        return None
+    if isinstance(thickness, bool):
+        raise TypeError("`thickness`: expected a number, a dict or a list of segments")
+    if isinstance(thickness, (int, float)):
+        return {"kind": "uniform", "value": float(thickness)}
+    if isinstance(thickness, dict):
+        return copy.deepcopy(thickness)
+    if isinstance(thickness, (list, tuple)):
+        segments = []
+        for k, s in enumerate(thickness):
+            if isinstance(s, dict):
+                segments.append(dict(s))
+            elif isinstance(s, (list, tuple)) and len(s) == 3:
+                segments.append({"a": list(s[0]), "b": list(s[1]), "height": s[2]})
+            else:
+                raise TypeError(
+                    f"`thickness[{k}]`: a segment is a dict with a, b and height, "
+                    f"or a tuple (a, b, height)"
+                )
+        return {"kind": "segments", "segments": segments}
+    raise TypeError(
+        f"`thickness`: expected a number, a dict or a list of segments, "
+        f"got {type(thickness).__name__}"
+    )
+
+
+class Floe:
+    """A floe, its thickness, its loads and supports: one configuration of floecrack.
+
+    A ``Floe`` holds a configuration dict with the sections and keys of the TOML file of
+    ``floecrack run`` (``floe``, ``mesh``, ``material``, ``thickness``, ``boundary``,
+    ``loading``, ``solver``, ``fracture``, ``loads``); every key has the command line's
+    default. The configuration is validated when the floe is made: a bad key raises
+    ``ValueError`` with the command line's message.
+
+    Make one with :meth:`rectangle`, :meth:`from_polygon` or ``Floe(config_dict)``; solve it
+    with :meth:`run` or :meth:`ramp`.
+    """
+
+    def __init__(self, config=None, **sections):
+        """A floe of a configuration dict (the TOML file's sections), updated by the
+        ``sections`` given as keywords (``Floe(config, mesh={"nx": 50})``)."""
+        if config is not None and not isinstance(config, dict):
+            raise TypeError(
+                f"`config`: expected a dict of configuration sections, got {type(config).__name__}"
+            )
+        self._config = _merge(copy.deepcopy(config or {}), sections)
+        _native.resolve(self._config)
+
+    @classmethod
+    def rectangle(cls, width=1000.0, height=1000.0, nx=200, ny=200, *, thickness=None,
+                  loads=None, support=None, **sections):
+        """The paper's rectangle [0, width] × [0, height] (m) on the structured mesh of
+        ``nx`` × ``ny`` squares, each split in two triangles.
+
+        ``thickness``: a number (uniform ice, m), a ``[thickness]`` dict (``{"kind": "dfn",
+        "count": 10, "seed": 3}`` for the random network) or a list of thin-ice segments
+        ``(a, b, height)``. ``loads``: a list of ``[[loads]]`` dicts (``{"kind": "traction",
+        "patch": "left", "traction": [-1.0, 0.0]}``); without them the paper's conditions
+        apply (right edge clamped, left edge loaded). ``support="free"``: nothing holds the
+        floe. Other sections as keywords (``material={"toughness": 20}``).
+        """
+        config = {"floe": {"shape": "rectangle", "width": width, "height": height},
+                  "mesh": {"kind": "structured", "nx": nx, "ny": ny}}
+        return cls._made(config, thickness, loads, support, sections)
+
+    @classmethod
+    def from_polygon(cls, geometry, cell_size=None, fine_cell_size=None, *, patches=None,
+                     thickness=None, loads=None, support=None, **sections):
+        """A polygon floe, meshed by the graded constrained Delaunay mesher.
+
+        ``geometry``: a shapely Polygon (anything with ``__geo_interface__``) or a GeoJSON
+        Polygon, Feature or FeatureCollection dict, coordinates in m, holes allowed.
+        ``cell_size``: the largest cell (m) away from thin ice and loads; ``fine_cell_size``:
+        the largest cell along thin ice and loaded patches. ``patches``: named groups of
+        outline edges, ``{"left": [3], "right": [1]}`` (edge k joins vertex k and k + 1; the
+        boundary also has ``edge-k`` patches). Without ``loads`` the paper's conditions apply
+        on the patches ``left`` and ``right``, which the polygon must then name. The other
+        arguments are those of :meth:`rectangle`.
+        """
+        polygon = _geometry(geometry)
+        rings = polygon.get("coordinates") or []
+        if not rings:
+            raise ValueError("`geometry`: the polygon has no outline")
+        floe = {"shape": "polygon", "outline": _ring(rings[0]),
+                "holes": [_ring(r) for r in rings[1:]]}
+        if patches:
+            floe["patches"] = [{"name": str(name), "edges": [int(e) for e in edges]}
+                               for name, edges in patches.items()]
+        mesh = {"kind": "delaunay", "cell_size": cell_size, "fine_cell_size": fine_cell_size}
+        return cls._made({"floe": floe, "mesh": mesh}, thickness, loads, support, sections)
+
+    @classmethod
+    def _made(cls, config, thickness, loads, support, sections):
+        """A floe of ``config`` with the common arguments of the constructors."""
+        if thickness is not None:
+            config["thickness"] = _thickness(thickness)
+        if loads is not None:
+            config["loads"] = [dict(load) for load in loads]
+        if support is not None:
+            config["boundary"] = {"support": support}
+        return cls(config, **sections)
+
+    @property
+    def config(self):
+        """The configuration dict as given (a copy; keys left out take their defaults)."""
+        return copy.deepcopy(self._config)
+
+    def resolved(self):
+        """The resolved configuration: every key with the value a run will use (as the
+        run's ``config.toml``), as a dict."""
+        return json.loads(_native.resolve(self._config))
+
+    def run(self, loading=None, **sections):
+        """Solves the floe and returns its :class:`Result`.
+
+        ``loading``: the ``[loading]`` section (``{"kind": "tension"}``, ``{"kind":
+        "traction-ramp", "step": 1e3}``) or just its kind as a string; other sections as
+        keywords update the floe's for this run only. The GIL is released while it computes.
+        Raises ``ValueError`` for bad input and :class:`NumericalError` when the solver fails.
+        """
+        if isinstance(loading, str):
+            loading = {"kind": loading}
+        extra = dict(sections)
+        if loading is not None:
+            extra["loading"] = loading
+        config = _merge(copy.deepcopy(self._config), extra)
+        return Result(_native.run(config))
+
+    def ramp(self, start=None, step=None, max=None, search=None, **sections):
+        """Raises the load until the floe breaks (``loading.kind = "traction-ramp"``): from
+        ``start`` by ``step`` up to ``max`` (N/m, or load factors with ``loads``),
+        ``search="bisect"`` to bisect over the ramp's loads. Returns the :class:`Result`,
+        whose :attr:`Result.critical_load` is the first load at which the floe broke."""
+        loading = {"kind": "traction-ramp", "start": start, "step": step, "max": max,
+                   "search": search}
+        return self.run(loading={k: v for k, v in loading.items() if v is not None}, **sections)
+
+    def __repr__(self):
+        return f"floecrack.Floe({self._config!r})"
+
+
+def split(polygon, contacts, *, width=None, ramp=False, thickness=None, config=None):
+    """``floecrack split``: does this floe break under these contact forces, and into which
+    pieces?
+
+    ``polygon``: the floe (a shapely Polygon, a GeoJSON Polygon, Feature or FeatureCollection;
+    a Feature's ``thickness`` property sets the intact thickness and its ``id`` becomes each
+    piece's ``parent``). ``contacts``: an (n, 7) array of the discrete-element model's rows
+    ``other_id, Fx, Fy, px, py, torque, overlap``. ``width``: the boundary length (m) each
+    force is spread over (default two fine cells). ``ramp=True`` raises the load factor past
+    1 until the floe breaks. ``config``: a configuration dict for everything else (mesh
+    sizes, material). The floe is free (inertia relief) and meshed by the Delaunay mesher.
+    Returns the :class:`Result`; its ``pieces`` are the fragments, the whole floe when it held.
+    """
+    if hasattr(polygon, "__geo_interface__"):
+        polygon = polygon.__geo_interface__
+    if not isinstance(polygon, dict):
+        raise TypeError(
+            f"`polygon`: expected a GeoJSON dict or an object with __geo_interface__, "
+            f"got {type(polygon).__name__}"
+        )
+    polygon = _plain(polygon)
+    rows = _contact_rows(contacts)
+    config = copy.deepcopy(config or {})
+    if thickness is not None:
+        _merge(config, {"thickness": _thickness(thickness)})
+    with tempfile.TemporaryDirectory(prefix="floecrack-split-") as tmp:
+        floe_path = os.path.join(tmp, "floe.geojson")
+        contacts_path = os.path.join(tmp, "contacts.csv")
+        with open(floe_path, "w", encoding="utf-8") as f:
+            json.dump(polygon, f)
+        with open(contacts_path, "w", encoding="utf-8") as f:
+            f.write("other_id,Fx,Fy,px,py,torque,overlap\n")
+            for row in rows:
+                f.write(",".join(repr(v) for v in row) + "\n")
+        run = _native.split(floe_path, contacts_path, width, ramp, config)
+    return Result(run)
+
+
+def _plain(value):
+    """A GeoJSON-like value with tuples as lists and numpy numbers as floats."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    return value
+
+
+def _contact_rows(contacts):
+    """The rows of an (n, 7) contacts array as lists of floats."""
+    if hasattr(contacts, "tolist"):
+        contacts = contacts.tolist()
+    try:
+        rows = [[float(v) for v in row] for row in contacts]
+    except (TypeError, ValueError):
+        raise TypeError("`contacts`: expected an (n, 7) array of numbers") from None
+    for k, row in enumerate(rows):
+        if len(row) != 7:
+            raise ValueError(
+                f"`contacts`: row {k} has {len(row)} columns, expected 7 "
+                f"(other_id, Fx, Fy, px, py, torque, overlap)"
+            )
+        if not all(math.isfinite(v) for v in row):
+            raise ValueError(f"`contacts`: row {k} has a value that is not a finite number")
+    if not rows:
+        raise ValueError("`contacts`: has no contact rows")
+    return rows
+
+
+class _Feature:
+    """A GeoJSON feature of ``fragments.geojson``: its geometry through
+    ``__geo_interface__`` and its properties as attributes."""
+
+    def __init__(self, feature):
+        self._feature = feature
+        self.properties = dict(feature.get("properties") or {})
+
+    @property
+    def __geo_interface__(self):
+        """The GeoJSON geometry (``shapely.geometry.shape(self)`` makes it a shapely one)."""
+        return copy.deepcopy(self._feature["geometry"])
+
+    def __getattr__(self, name):
+        properties = self.__dict__.get("properties", {})
+        if name in properties:
+            return properties[name]
+        raise AttributeError(f"{type(self).__name__} has no attribute {name!r}")
+
+    def __repr__(self):
+        shown = ", ".join(f"{k}={v!r}" for k, v in self.properties.items()
+                          if not isinstance(v, (list, dict)))
+        return f"{type(self).__name__}({shown})"
+
+
+class Piece(_Feature):
+    """One fragment of the final state: a polygon (``__geo_interface__``) with the properties
+    of ``fragments.geojson`` as attributes: ``area`` (m²), ``perimeter`` (m), ``centroid``
+    ([x, y], m), the second moments ``ixx``, ``iyy``, ``ixy`` (m⁴), ``mean_thickness`` and
+    ``min_thickness`` (m), ``mass`` (kg); ``properties`` holds them all as a dict."""
+
+
+class Crack(_Feature):
+    """One crack, the interface between two pieces: a line (``__geo_interface__``) with the
+    properties of ``fragments.geojson`` as attributes: ``length`` (m), ``spans`` (whether it
+    runs from boundary to boundary), ``orientation_deg``, ``fragments`` (the two pieces'
+    indices); ``properties`` holds them all as a dict."""
+
+
+class Result:
+    """A finished run: the fields as numpy arrays, the summary, the pieces and cracks.
+
+    Arrays (made once, owned by numpy without a copy of the solver's output): ``u`` (n, 2)
+    displacements (m), ``s`` (n,) the phase field (1 intact, 0 broken), ``h`` (n,) the
+    thickness (m), ``stress`` (m, 3) the degraded membrane stress per triangle (xx, yy, xy;
+    N/m), ``nodes`` (n, 2) float64 (m) and ``triangles`` (m, 3) int64.
+    """
+
+    def __init__(self, run):
+        self._run = run
+        self._cache = {}
+
+    def _get(self, name, make):
+        if name not in self._cache:
+            self._cache[name] = make()
+        return self._cache[name]
+
+    @property
+    def u(self):
+        """Displacements, (n, 2) float64, m."""
+        return self._get("u", self._run.displacement)
+
+    @property
+    def s(self):
+        """The phase field per node, (n,) float64: 1 intact ice, 0 fully broken."""
+        return self._get("s", self._run.phase_field)
+
+    @property
+    def h(self):
+        """The thickness per node, (n,) float64, m."""
+        return self._get("h", self._run.thickness)
+
+    @property
+    def stress(self):
+        """The degraded membrane stress per triangle, (m, 3) float64: xx, yy, xy, N/m."""
+        return self._get("stress", self._run.stress)
+
+    @property
+    def nodes(self):
+        """The mesh's nodes, (n, 2) float64, m."""
+        return self._get("nodes", self._run.nodes)
+
+    @property
+    def triangles(self):
+        """The mesh's triangles, (m, 3) int64 node indices, counter-clockwise."""
+        return self._get("triangles", self._run.triangles)
+
+    @property
+    def summary(self):
+        """The dict of ``summary.json``: the outcome, the load steps, warnings, the mesh,
+        the thickness, timings and the fragments."""
+        return copy.deepcopy(self._get("summary", lambda: json.loads(self._run.summary_json())))
+
+    @property
+    def config(self):
+        """The resolved configuration of the run, as a dict (the run's ``config.toml``)."""
+        return json.loads(self._run.config_json())
+
+    @property
+    def fractured(self):
+        """Whether the floe broke."""
+        return bool(self.summary["fractured"])
+
+    @property
+    def critical_load(self):
+        """The first load at which the floe broke: the traction (N/m) of the paper's ramp or,
+        with ``loads``, the load factor; None when it did not break on a ramp."""
+        summary = self.summary
+        value = summary.get("critical_load_factor")
+        return value if value is not None else summary.get("critical_load")
+
+    @property
+    def warnings(self):
+        """The run's warnings (as the command line prints them), a list of strings."""
+        return list(self.summary["warnings"])
+
+    def _features(self):
+        return self._get("features", lambda: json.loads(self._run.fragments_json())["features"])
+
+    @property
+    def pieces(self):
+        """The fragments of the final state, a list of :class:`Piece` (one when it held)."""
+        return [Piece(f) for f in self._features()
+                if f["geometry"]["type"] in ("Polygon", "MultiPolygon")]
+
+    @property
+    def cracks(self):
+        """The cracks of the final state, a list of :class:`Crack`."""
+        return [Crack(f) for f in self._features()
+                if f["geometry"]["type"] in ("LineString", "MultiLineString")]
+
+    def write(self, directory):
+        """Writes the command line's files into ``directory`` (created when missing):
+        ``config.toml``, ``fields.vtu``, ``thickness.png``, ``phase.png``, ``ramp.png`` for a
+        ramp, ``fragments.geojson`` when it broke and, last, ``summary.json``."""
+        self._run.write(os.fspath(directory))
+
+    def __repr__(self):
+        summary = self.summary
+        return (f"floecrack.Result(fractured={summary['fractured']}, "
+                f"critical_load={self.critical_load!r}, pieces={summary['fragments']['count']}, "
+                f"nodes={summary['mesh']['nodes']})")

@@ -1,0 +1,321 @@
+//! The native half of the `floecrack` Python package: configurations from Python dicts, runs
+//! with the GIL released, and the results as numpy arrays. The Python half
+//! (`python/floecrack/__init__.py`) builds the dicts (rectangles, polygons, loads) and wraps
+//! these functions in documented classes; everything numerical is the floecrack crate's.
+
+use floecrack::config::{Config, ConfigError, ConfigSource};
+use floecrack::experiment::{self, Floe, RunReport};
+use floecrack::output::{self, Summary};
+use floecrack::post::{self, fragments};
+use floecrack::record;
+use floecrack::solver::SolverError;
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use std::path::PathBuf;
+
+pyo3::create_exception!(
+    floecrack,
+    NumericalError,
+    PyRuntimeError,
+    "The solver failed on a valid input: a factorisation that failed, a NaN in the staggered \
+     iteration. The message is the command line's."
+);
+
+/// The name a configuration dict goes by while it is read; errors drop it (they name the key).
+const DICT_SOURCE: &str = "the configuration dict";
+
+/// A Python value as a TOML value; `path` is its dotted key, for the error message.
+fn to_toml(value: &Bound<'_, PyAny>, path: &str) -> PyResult<Option<toml::Value>> {
+    if value.is_none() {
+        return Ok(None);
+    }
+    if value.is_instance_of::<PyBool>() {
+        return Ok(Some(toml::Value::Boolean(value.extract()?)));
+    }
+    if value.is_instance_of::<PyInt>() {
+        let v: i64 = value.extract().map_err(|_| {
+            PyValueError::new_err(format!("`{path}`: the integer {value} is out of range"))
+        })?;
+        return Ok(Some(toml::Value::Integer(v)));
+    }
+    if value.is_instance_of::<PyFloat>() {
+        return Ok(Some(toml::Value::Float(value.extract()?)));
+    }
+    if let Ok(s) = value.cast::<PyString>() {
+        return Ok(Some(toml::Value::String(s.to_cow()?.into_owned())));
+    }
+    if let Ok(d) = value.cast::<PyDict>() {
+        return Ok(Some(toml::Value::Table(to_table(d, path)?)));
+    }
+    if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
+        let mut items = Vec::new();
+        for (k, item) in value.try_iter()?.enumerate() {
+            let item = item?;
+            match to_toml(&item, &format!("{path}[{k}]"))? {
+                Some(v) => items.push(v),
+                None => {
+                    return Err(PyTypeError::new_err(format!(
+                        "`{path}[{k}]`: None is not a value"
+                    )));
+                }
+            }
+        }
+        return Ok(Some(toml::Value::Array(items)));
+    }
+    // numpy arrays and scalars: their Python equivalents.
+    if value.hasattr("tolist")? {
+        let plain = value.call_method0("tolist")?;
+        if !plain.hasattr("tolist")? {
+            return to_toml(&plain, path);
+        }
+    }
+    let type_name = value.get_type().name()?;
+    Err(PyTypeError::new_err(format!(
+        "`{path}`: a {type_name} is not a configuration value (numbers, strings, booleans, \
+         lists and dicts are)"
+    )))
+}
+
+/// A dict of configuration sections as a TOML table (None values are left out).
+fn to_table(dict: &Bound<'_, PyDict>, path: &str) -> PyResult<toml::Table> {
+    let mut table = toml::Table::new();
+    for (key, value) in dict.iter() {
+        let key: String = key.extract().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "`{path}`: the key {key} is not a string",
+                path = if path.is_empty() { "config" } else { path }
+            ))
+        })?;
+        let dotted = if path.is_empty() {
+            key.clone()
+        } else {
+            format!("{path}.{key}")
+        };
+        if let Some(v) = to_toml(&value, &dotted)? {
+            table.insert(key, v);
+        }
+    }
+    Ok(table)
+}
+
+/// A configuration error as Python's `ValueError`, with the command line's message less the
+/// location (a dict has no lines; the message names the key).
+fn config_error(mut e: ConfigError) -> PyErr {
+    if e.location
+        .as_deref()
+        .is_some_and(|l| l.starts_with(DICT_SOURCE))
+    {
+        e.location = None;
+    }
+    PyValueError::new_err(e.to_string())
+}
+
+/// Reads, resolves and validates a configuration dict (the TOML file's sections), then the
+/// overrides (`key=value`, as `--set` takes them).
+fn load_config(config: Option<&Bound<'_, PyDict>>, overrides: &[String]) -> PyResult<Config> {
+    let table = match config {
+        Some(d) => to_table(d, "")?,
+        None => toml::Table::new(),
+    };
+    let text = toml::to_string(&table)
+        .map_err(|e| PyValueError::new_err(format!("the configuration: {e}")))?;
+    let source = ConfigSource {
+        file: Some((DICT_SOURCE.to_string(), text)),
+        overrides: overrides.to_vec(),
+    };
+    Config::from_source(&source).map_err(config_error)
+}
+
+/// Why a run failed, mapped as the command line maps it.
+enum RunFailure {
+    Setup(SolverError),
+    Solve(SolverError),
+}
+
+impl From<RunFailure> for PyErr {
+    fn from(f: RunFailure) -> PyErr {
+        match f {
+            // A problem the configuration could not see is bad input.
+            RunFailure::Setup(SolverError::Problem(p)) => {
+                PyValueError::new_err(format!("setting up the floe: {p}"))
+            }
+            RunFailure::Setup(e) => NumericalError::new_err(format!("setting up the floe: {e}")),
+            RunFailure::Solve(e) => NumericalError::new_err(format!("numerical failure: {e}")),
+        }
+    }
+}
+
+/// Sets up and runs the floe of `config` with the GIL released.
+fn run_config(py: Python<'_>, config: Config, parent: Option<serde_json::Value>) -> PyResult<Run> {
+    let (floe, report) = py.detach(move || -> Result<(Floe, RunReport), RunFailure> {
+        let mut floe = Floe::new(&config).map_err(RunFailure::Setup)?;
+        let report = floe.run(|_, _| {}).map_err(RunFailure::Solve)?;
+        Ok((floe, report))
+    })?;
+    Ok(Run {
+        floe,
+        report,
+        parent,
+    })
+}
+
+/// Resolves and validates a configuration dict; returns the resolved configuration as JSON
+/// (every key with the value a run would use). Raises ValueError naming the bad key.
+#[pyfunction]
+#[pyo3(signature = (config=None))]
+fn resolve(config: Option<&Bound<'_, PyDict>>) -> PyResult<String> {
+    let config = load_config(config, &[])?;
+    serde_json::to_string(&config).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// Runs the floe of a configuration dict (the TOML file's sections) with the GIL released.
+#[pyfunction]
+#[pyo3(signature = (config=None))]
+fn run(py: Python<'_>, config: Option<&Bound<'_, PyDict>>) -> PyResult<Run> {
+    let config = load_config(config, &[])?;
+    run_config(py, config, None)
+}
+
+/// `floecrack split`: the floe of a GeoJSON file under the contact forces of a CSV file,
+/// everything else from the configuration dict.
+#[pyfunction]
+#[pyo3(signature = (floe, contacts, width=None, ramp=false, config=None))]
+fn split(
+    py: Python<'_>,
+    floe: PathBuf,
+    contacts: PathBuf,
+    width: Option<f64>,
+    ramp: bool,
+    config: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Run> {
+    let (overrides, parent) =
+        experiment::split_overrides(&floe, &contacts, width, ramp).map_err(config_error)?;
+    let mut config = load_config(config, &overrides)?;
+    // The files were the caller's temporary copies: the resolved configuration holds the
+    // outline and the contact forces inline and must not point at them.
+    config.floe.file = None;
+    for load in &mut config.loads {
+        if let Some(c) = load.contact.as_mut() {
+            c.file = "contacts".to_string();
+        }
+    }
+    run_config(py, config, parent)
+}
+
+/// A finished run: the floe in its final state and its report.
+#[pyclass(module = "floecrack._native", frozen)]
+struct Run {
+    floe: Floe,
+    report: RunReport,
+    /// The id of a split floe's feature: each piece's `parent`.
+    parent: Option<serde_json::Value>,
+}
+
+/// A (rows, columns) array owning `values` (no copy).
+fn matrix<'py, T: numpy::Element>(
+    py: Python<'py>,
+    values: Vec<T>,
+    columns: usize,
+) -> PyResult<Bound<'py, PyArray2<T>>> {
+    let rows = values.len() / columns;
+    PyArray1::from_vec(py, values).reshape([rows, columns])
+}
+
+#[pymethods]
+impl Run {
+    /// Displacements (n, 2), m.
+    fn displacement<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        matrix(py, self.floe.solver().displacement().to_vec(), 2)
+    }
+
+    /// The phase field per node (n,).
+    fn phase_field<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.floe.solver().phase_field())
+    }
+
+    /// The thickness per node (n,), m.
+    fn thickness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.floe.solver().elements().nodal_thickness)
+    }
+
+    /// The degraded membrane stress per triangle (m, 3): xx, yy, xy, N/m.
+    fn stress<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let s = self.floe.solver();
+        let fields = post::element_fields(s.discretisation(), s.state());
+        matrix(py, fields.stress.into_iter().flatten().collect(), 3)
+    }
+
+    /// Node coordinates (n, 2), m.
+    fn nodes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let nodes = self.floe.solver().mesh().nodes();
+        matrix(py, nodes.iter().flatten().copied().collect(), 2)
+    }
+
+    /// Triangles (m, 3) as node indices, counter-clockwise.
+    fn triangles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        let triangles = self.floe.solver().mesh().triangles();
+        let flat = triangles.iter().flatten().map(|&k| k as i64).collect();
+        matrix(py, flat, 3)
+    }
+
+    /// `summary.json`'s text.
+    fn summary_json(&self) -> PyResult<String> {
+        let summary = Summary {
+            version: floecrack::VERSION,
+            report: &self.report,
+            config: "config.toml",
+        };
+        serde_json::to_string(&summary).map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    /// `fragments.geojson`'s text: the pieces and the cracks of the final state.
+    fn fragments_json(&self) -> PyResult<String> {
+        let pieces = self.floe.fragments();
+        serde_json::to_string(&fragments::geojson(&pieces, self.parent.as_ref()))
+            .map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    /// The resolved configuration as JSON.
+    fn config_json(&self) -> PyResult<String> {
+        serde_json::to_string(self.floe.config()).map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    /// Writes the command line's files into `dir` (created when missing), the GIL released.
+    fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
+        let split = self.parent.is_some() || !self.floe.config().loads.is_empty();
+        py.detach(|| -> Result<(), String> {
+            output::prepare_dir(&dir).map_err(|e| e.to_string())?;
+            record::clear_run_files(&dir).map_err(|e| e.to_string())?;
+            record::write_outputs(&self.floe, &self.report, &dir, true)
+                .map_err(|e| e.to_string())?;
+            if split && self.parent.is_some() {
+                // As `floecrack split`: the pieces, whole floe included, each with its parent.
+                let pieces = self.floe.fragments();
+                let mut text = serde_json::to_string_pretty(&fragments::geojson(
+                    &pieces,
+                    self.parent.as_ref(),
+                ))
+                .map_err(|e| e.to_string())?;
+                text.push('\n');
+                output::write_atomic(&dir.join("fragments.geojson"), text.as_bytes())
+                    .map_err(|e| e.to_string())?;
+            }
+            Ok(())
+        })
+        .map_err(PyOSError::new_err)
+    }
+}
+
+/// The native module (`floecrack._native`); use the `floecrack` package instead.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", floecrack::VERSION)?;
+    m.add("NumericalError", m.py().get_type::<NumericalError>())?;
+    m.add_function(wrap_pyfunction!(resolve, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(split, m)?)?;
+    m.add_class::<Run>()?;
+    Ok(())
+}

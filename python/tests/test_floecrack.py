@@ -1,0 +1,209 @@
+"""Tests of the Python bindings: run with `python -m pytest python/tests` after
+`pip install ./python numpy shapely pytest`. The comparisons with the command line use
+the `floecrack` binary of target/release (or $FLOECRACK_BIN) and are skipped without it."""
+
+import importlib.metadata
+import json
+import os
+import pathlib
+import re
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import floecrack
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+DATA = REPO / "examples" / "data"
+
+
+def cli():
+    """The floecrack binary, or None."""
+    path = os.environ.get("FLOECRACK_BIN") or str(REPO / "target" / "release" / "floecrack")
+    return path if os.path.exists(path) else None
+
+
+def cli_run(tmp_path, *args):
+    """Runs the command line; returns (exit status, stdout, stderr)."""
+    p = subprocess.run([cli(), *args], capture_output=True, text=True, cwd=tmp_path)
+    return p.returncode, p.stdout, p.stderr
+
+
+@pytest.fixture(scope="module")
+def coarse():
+    """The paper's uniform floe on a 20 × 20 mesh, ramped (its critical load is 75 kN/m)."""
+    return floecrack.Floe.rectangle(1000.0, 1000.0, 20, 20).ramp()
+
+
+def test_version_is_the_crates():
+    cargo = (REPO / "python" / "Cargo.toml").read_text()
+    root = (REPO / "Cargo.toml").read_text()
+    version = re.search(r'^version = "([^"]+)"', root, re.M).group(1)
+    assert floecrack.__version__ == version
+    assert re.search(r'^version = "([^"]+)"', cargo, re.M).group(1) == version
+    assert importlib.metadata.version("floecrack") == version
+
+
+def test_arrays_shapes_and_dtypes(coarse):
+    n, m = 21 * 21, 2 * 20 * 20
+    for name, shape, dtype in [("u", (n, 2), np.float64), ("s", (n,), np.float64),
+                               ("h", (n,), np.float64), ("stress", (m, 3), np.float64),
+                               ("nodes", (n, 2), np.float64), ("triangles", (m, 3), np.int64)]:
+        a = getattr(coarse, name)
+        assert a.shape == shape, name
+        assert a.dtype == dtype, name
+        assert a.flags["C_CONTIGUOUS"], name
+    assert coarse.triangles.min() == 0 and coarse.triangles.max() == n - 1
+    # The structured mesh spans the rectangle; 1 m of uniform ice everywhere.
+    assert coarse.nodes.min(axis=0).tolist() == [0.0, 0.0]
+    assert coarse.nodes.max(axis=0).tolist() == [1000.0, 1000.0]
+    assert np.all(coarse.h == 1.0)
+    # The same array each time: made once.
+    assert coarse.u is coarse.u
+
+
+def test_rectangle_critical_load_and_summary(coarse, tmp_path):
+    # As the library's own doc test: 50 m cells break at 75 kN/m.
+    assert coarse.critical_load == 75e3
+    assert coarse.fractured
+    summary = coarse.summary
+    assert summary["version"] == floecrack.__version__
+    assert summary["mesh"]["nodes"] == 441
+    assert len(coarse.pieces) == summary["fragments"]["count"]
+    coarse.write(tmp_path / "out")
+    written = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert written == summary
+    for name in ["config.toml", "fields.vtu", "phase.png", "thickness.png", "ramp.png"]:
+        assert (tmp_path / "out" / name).is_file(), name
+
+
+@pytest.mark.skipif(cli() is None, reason="no floecrack binary")
+def test_critical_load_equals_the_clis(coarse, tmp_path):
+    status, out, err = cli_run(tmp_path, "run", "--set", "mesh.nx=20", "--set", "mesh.ny=20",
+                               "--fields", "none", "--quiet", "--out", "cli")
+    assert status == 0, err
+    summary = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    assert summary["critical_load"] == coarse.critical_load
+    assert [s["load"] for s in summary["steps"]] == [s["load"] for s in coarse.summary["steps"]]
+
+
+def test_config_dict_is_accepted():
+    floe = floecrack.Floe({"floe": {"width": 500.0, "height": 500.0},
+                           "mesh": {"nx": 10, "ny": 10},
+                           "loading": {"kind": "tension"}})
+    resolved = floe.resolved()
+    assert resolved["mesh"]["nx"] == 10 and resolved["loading"]["kind"] == "tension"
+    result = floe.run()
+    assert result.summary["intact_reaction"] > 0
+    assert result.u.shape == (121, 2)
+
+
+def test_shapely_polygon_round_trip():
+    shapely = pytest.importorskip("shapely")
+    from shapely.geometry import Polygon, shape
+
+    outline = Polygon([(0, 0), (300, 0), (300, 200), (0, 200)])
+    floe = floecrack.Floe.from_polygon(outline, cell_size=40.0, fine_cell_size=20.0,
+                                       patches={"left": [3], "right": [1]},
+                                       loading={"kind": "tension"})
+    resolved = floe.resolved()
+    assert resolved["floe"]["outline"] == [[0, 0], [300, 0], [300, 200], [0, 200]]
+    result = floe.run()
+    pieces = [shape(p) for p in result.pieces]
+    assert len(pieces) == 1
+    assert pieces[0].area == pytest.approx(outline.area, rel=1e-9)
+    assert result.pieces[0].area == pytest.approx(60000.0, rel=1e-9)
+    # A GeoJSON dict gives the same floe.
+    same = floecrack.Floe.from_polygon(shapely.geometry.mapping(outline), cell_size=40.0,
+                                       fine_cell_size=20.0, patches={"left": [3], "right": [1]},
+                                       loading={"kind": "tension"})
+    assert same.resolved() == resolved
+
+
+@pytest.mark.parametrize("make, key, cli_args", [
+    (lambda: floecrack.Floe.rectangle(1000, 1000, 0, 20), "mesh.nx", ["--set", "mesh.nx=0"]),
+    (lambda: floecrack.Floe({"material": {"poisson_ratio": 0.7}}), "material.poisson_ratio",
+     ["--set", "material.poisson_ratio=0.7"]),
+    (lambda: floecrack.Floe({"mesh": {"nz": 3}}), None, ["--set", "mesh.nz=3"]),
+])
+def test_errors_carry_the_clis_message(make, key, cli_args, tmp_path):
+    with pytest.raises(ValueError) as e:
+        make()
+    message = str(e.value)
+    if key is not None:
+        assert f"`{key}`" in message
+    if cli() is not None:
+        status, _, err = cli_run(tmp_path, "run", *cli_args, "--out", "cli")
+        assert status == 2
+        assert message in err
+
+
+def test_type_errors_name_the_key():
+    with pytest.raises(TypeError, match="`mesh.nx`"):
+        floecrack.Floe({"mesh": {"nx": object()}})
+    with pytest.raises(TypeError, match="geometry"):
+        floecrack.Floe.from_polygon(42)
+    with pytest.raises(ValueError, match="contacts"):
+        floecrack.split({"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [0, 1]]]},
+                        np.zeros((2, 3)))
+
+
+def test_numerical_error_is_an_exception():
+    assert issubclass(floecrack.NumericalError, Exception)
+    assert floecrack.NumericalError.__module__ == "floecrack"
+
+
+def test_gil_is_released_during_a_run():
+    floe = floecrack.Floe.rectangle(1000, 1000, 40, 40)
+    ticks = []
+    done = threading.Event()
+
+    def tick():
+        while not done.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.002)
+
+    thread = threading.Thread(target=tick)
+    thread.start()
+    time.sleep(0.05)
+    started = time.perf_counter()
+    floe.ramp()
+    finished = time.perf_counter()
+    done.set()
+    thread.join()
+    during = [t for t in ticks if started < t < finished]
+    # With the GIL held the other thread could not tick at all during the run; released, it
+    # ticks every few milliseconds (a quarter of the ideal rate leaves room for a busy machine).
+    assert finished - started > 0.05
+    assert len(during) > 0.25 * (finished - started) / 0.002 * 0.5
+
+
+def test_split_matches_the_cli(tmp_path):
+    geometry = json.loads((DATA / "split-floe.geojson").read_text())
+    contacts = np.loadtxt(DATA / "contacts.csv", delimiter=",", comments="#", skiprows=4)
+    assert contacts.shape == (3, 7)
+    config = {"mesh": {"cell_size": 60.0, "fine_cell_size": 20.0}}
+    result = floecrack.split(geometry, contacts, width=40.0, config=config)
+    assert len(result.pieces) == 1
+    piece = result.pieces[0]
+    assert piece.parent == "floe-17"
+    assert piece.area == pytest.approx(174800.0, rel=1e-9)
+    assert piece.mean_thickness == pytest.approx(1.2)
+    assert "file" not in result.config["floe"]
+    result.write(tmp_path / "split")
+    features = json.loads((tmp_path / "split" / "fragments.geojson").read_text())["features"]
+    assert features[0]["properties"]["parent"] == "floe-17"
+    if cli() is not None:
+        status, _, err = cli_run(tmp_path, "split", str(DATA / "split-floe.geojson"),
+                                 "--contacts", str(DATA / "contacts.csv"), "--width", "40",
+                                 "--set", "mesh.cell_size=60", "--set", "mesh.fine_cell_size=20",
+                                 "--out", "cli")
+        assert status == 0, err
+        summary = json.loads((tmp_path / "cli" / "summary.json").read_text())
+        ours = result.summary
+        assert summary["mesh"]["nodes"] == ours["mesh"]["nodes"]
+        assert [s["load"] for s in summary["steps"]] == [s["load"] for s in ours["steps"]]
+        assert summary["fragments"] == ours["fragments"]
