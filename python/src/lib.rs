@@ -23,9 +23,6 @@ pyo3::create_exception!(
      iteration. The message is the command line's."
 );
 
-/// The name a configuration dict goes by while it is read; errors drop it (they name the key).
-const DICT_SOURCE: &str = "the configuration dict";
-
 /// A Python value as a TOML value; `path` is its dotted key, for the error message.
 fn to_toml(value: &Bound<'_, PyAny>, path: &str) -> PyResult<Option<toml::Value>> {
     if value.is_none() {
@@ -82,12 +79,15 @@ fn to_toml(value: &Bound<'_, PyAny>, path: &str) -> PyResult<Option<toml::Value>
 fn to_table(dict: &Bound<'_, PyDict>, path: &str) -> PyResult<toml::Table> {
     let mut table = toml::Table::new();
     for (key, value) in dict.iter() {
+        let place = if path.is_empty() { "config" } else { path };
         let key: String = key.extract().map_err(|_| {
-            PyTypeError::new_err(format!(
-                "`{path}`: the key {key} is not a string",
-                path = if path.is_empty() { "config" } else { path }
-            ))
+            PyTypeError::new_err(format!("`{place}`: the key {key} is not a string"))
         })?;
+        if !bare_key(&key) {
+            return Err(PyValueError::new_err(format!(
+                "`{place}`: {key:?} is not a configuration key"
+            )));
+        }
         let dotted = if path.is_empty() {
             key.clone()
         } else {
@@ -100,30 +100,55 @@ fn to_table(dict: &Bound<'_, PyDict>, path: &str) -> PyResult<toml::Table> {
     Ok(table)
 }
 
-/// A configuration error as Python's `ValueError`, with the command line's message less the
-/// location (a dict has no lines; the message names the key).
+/// A configuration error as Python's `ValueError`, with the command line's message for the
+/// same `--set` less its location (a dict has no lines and no `--set`; the message names the
+/// key). A location in a file the configuration named (a contacts table) is kept.
 fn config_error(mut e: ConfigError) -> PyErr {
     if e.location
         .as_deref()
-        .is_some_and(|l| l.starts_with(DICT_SOURCE))
+        .is_some_and(|l| l.starts_with("--set ") || l == "built-in default")
     {
         e.location = None;
     }
     PyValueError::new_err(e.to_string())
 }
 
-/// Reads, resolves and validates a configuration dict (the TOML file's sections), then the
-/// overrides (`key=value`, as `--set` takes them).
-fn load_config(config: Option<&Bound<'_, PyDict>>, overrides: &[String]) -> PyResult<Config> {
-    let table = match config {
-        Some(d) => to_table(d, "")?,
-        None => toml::Table::new(),
+/// Whether `key` is a bare TOML key (what a configuration key looks like).
+fn bare_key(key: &str) -> bool {
+    !key.is_empty()
+        && key
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+}
+
+/// A configuration dict (the TOML file's sections) as the `--set` overrides that set the same
+/// keys, one per key of each section (a list of tables, such as `loads`, is one inline value).
+fn dict_overrides(dict: &Bound<'_, PyDict>) -> PyResult<Vec<String>> {
+    let mut overrides = Vec::new();
+    for (key, value) in to_table(dict, "")? {
+        match value {
+            toml::Value::Table(section) => {
+                for (k, v) in section {
+                    overrides.push(format!("{key}.{k}={v}"));
+                }
+            }
+            v => overrides.push(format!("{key}={v}")),
+        }
+    }
+    Ok(overrides)
+}
+
+/// Reads, resolves and validates a configuration dict, then applies `extra` overrides
+/// (`key=value`, as `--set` takes them), as the command line does with a configuration file.
+fn load_config(config: Option<&Bound<'_, PyDict>>, extra: &[String]) -> PyResult<Config> {
+    let mut overrides = match config {
+        Some(d) => dict_overrides(d)?,
+        None => Vec::new(),
     };
-    let text = toml::to_string(&table)
-        .map_err(|e| PyValueError::new_err(format!("the configuration: {e}")))?;
+    overrides.extend(extra.iter().cloned());
     let source = ConfigSource {
-        file: Some((DICT_SOURCE.to_string(), text)),
-        overrides: overrides.to_vec(),
+        file: None,
+        overrides,
     };
     Config::from_source(&source).map_err(config_error)
 }

@@ -113,9 +113,17 @@ def test_shapely_polygon_round_trip():
     assert resolved["floe"]["outline"] == [[0, 0], [300, 0], [300, 200], [0, 200]]
     result = floe.run()
     pieces = [shape(p) for p in result.pieces]
-    assert len(pieces) == 1
-    assert pieces[0].area == pytest.approx(outline.area, rel=1e-9)
-    assert result.pieces[0].area == pytest.approx(60000.0, rel=1e-9)
+    assert pieces and all(p.is_valid for p in pieces)
+    # The pieces tile the floe. A piece's `area` is that of its triangles, its outline is
+    # simplified within a cell or two along the crack (Douglas–Peucker, each shared chain once,
+    # so the outlines still tile the floe): on this coarse mesh they agree within 5 %.
+    assert sum(p.area for p in pieces) == pytest.approx(outline.area, rel=1e-9)
+    assert sum(piece.area for piece in result.pieces) == pytest.approx(outline.area, rel=1e-9)
+    for p, piece in zip(pieces, result.pieces):
+        assert p.area == pytest.approx(piece.area, rel=0.05)
+        assert p.distance(shapely.geometry.Point(piece.centroid)) == 0.0
+    for c in result.cracks:
+        assert shape(c).length > 0
     # A GeoJSON dict gives the same floe.
     same = floecrack.Floe.from_polygon(shapely.geometry.mapping(outline), cell_size=40.0,
                                        fine_cell_size=20.0, patches={"left": [3], "right": [1]},
