@@ -112,6 +112,114 @@ def _thickness(thickness):
     )
 
 
+def _ramp_steps(config):
+    """The number of load steps a resolved configuration runs, when known in advance."""
+    loading = config.get("loading", {})
+    kind = loading.get("kind")
+    if kind != "traction-ramp":
+        return 1
+    if loading.get("search") != "ramp":
+        return None
+    start, step, top = loading.get("start"), loading.get("step"), loading.get("max")
+    try:
+        return int(math.floor((top - start) / step + 1e-9)) + 1
+    except (TypeError, ZeroDivisionError, ValueError):
+        return None
+
+
+def _progress(progress, config):
+    """The native step callback for ``progress`` and a function that ends the display.
+
+    ``None`` or ``True``: a tqdm bar when tqdm is installed (nothing otherwise); ``False``:
+    nothing; a callable: called as ``progress(index, step)`` after every load step, with
+    ``step`` the dict of that step in ``summary.json``."""
+    if progress is False:
+        return None, lambda: None
+    if callable(progress):
+        return (lambda index, text: progress(index, json.loads(text))), lambda: None
+    if progress is not None and progress is not True:
+        raise TypeError("`progress`: expected None, True, False or a callable")
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None, lambda: None
+    total = _ramp_steps(json.loads(_native.resolve(config)))
+    bar = tqdm(total=total, unit="step", desc="floecrack", leave=False)
+
+    def update(index, text):
+        step = json.loads(text)
+        if step.get("load") is not None:
+            bar.set_postfix(load=f"{step['load']:.4g}", refresh=False)
+        bar.update(1)
+
+    return update, bar.close
+
+
+def _run_with_progress(progress, config, start):
+    """Calls ``start(callback)`` with the step callback of ``progress`` (see
+    :func:`_progress`), closing the display however the run ends."""
+    callback, close = _progress(progress, config)
+    try:
+        return start(callback)
+    finally:
+        close()
+
+
+def _write_msh(path, nodes, triangles, patches):
+    """Writes a Gmsh MSH 4.1 ASCII file of a triangulation: ``nodes`` (n, 2), ``triangles``
+    (m, 3) 0-based, ``patches`` {name: (k, 2) boundary edges}, each a 1D physical group."""
+    names = list(patches)
+    lo = [min(p[i] for p in nodes) for i in range(2)]
+    hi = [max(p[i] for p in nodes) for i in range(2)]
+    box = f"{lo[0]!r} {lo[1]!r} 0 {hi[0]!r} {hi[1]!r} 0"
+    out = ["$MeshFormat", "4.1 0 8", "$EndMeshFormat", "$PhysicalNames", str(len(names) + 1)]
+    out += [f'1 {k + 1} "{name}"' for k, name in enumerate(names)]
+    out += [f'2 {len(names) + 1} "floe"', "$EndPhysicalNames", "$Entities",
+            f"0 {len(names)} 1 0"]
+    out += [f"{k + 1} {box} 1 {k + 1} 0" for k in range(len(names))]
+    out += [f"1 {box} 1 {len(names) + 1} 0", "$EndEntities", "$Nodes",
+            f"1 {len(nodes)} 1 {len(nodes)}", f"2 1 0 {len(nodes)}"]
+    out += [str(k + 1) for k in range(len(nodes))]
+    out += [f"{x!r} {y!r} 0" for x, y in nodes]
+    edges = sum(len(patches[name]) for name in names)
+    total = edges + len(triangles)
+    out += ["$EndNodes", "$Elements", f"{len(names) + 1} {total} 1 {total}"]
+    tag = 1
+    for k, name in enumerate(names):
+        out.append(f"1 {k + 1} 1 {len(patches[name])}")
+        for a, b in patches[name]:
+            out.append(f"{tag} {a + 1} {b + 1}")
+            tag += 1
+    out.append(f"2 1 2 {len(triangles)}")
+    for a, b, c in triangles:
+        out.append(f"{tag} {a + 1} {b + 1} {c + 1}")
+        tag += 1
+    out.append("$EndElements")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("\n".join(out) + "\n")
+
+
+def _index_rows(array, columns, argument):
+    """The rows of an integer array of ``columns`` columns as lists of Python ints."""
+    if hasattr(array, "tolist"):
+        array = array.tolist()
+    try:
+        rows = [list(row) for row in array]
+    except TypeError:
+        raise TypeError(f"`{argument}`: expected an (k, {columns}) array of integers") from None
+    for k, row in enumerate(rows):
+        if len(row) != columns:
+            raise ValueError(f"`{argument}`: row {k} has {len(row)} columns, expected {columns}")
+        for v in row:
+            if isinstance(v, bool) or not isinstance(v, int) and not (
+                    isinstance(v, float) and v.is_integer()):
+                raise TypeError(f"`{argument}`: row {k} holds {v!r}, not an index")
+        rows[k] = [int(v) for v in row]
+        if any(v < 0 for v in rows[k]):
+            raise ValueError(f"`{argument}`: row {k} holds a negative index")
+    return rows
+
+
 class Floe:
     """A floe, its thickness, its loads and supports: one configuration of floecrack.
 
@@ -132,7 +240,10 @@ class Floe:
             raise TypeError(
                 f"`config`: expected a dict of configuration sections, got {type(config).__name__}"
             )
+        if isinstance(sections.get("loading"), str):
+            sections["loading"] = {"kind": sections["loading"]}
         self._config = _merge(copy.deepcopy(config or {}), sections)
+        self._files = None
         _native.resolve(self._config)
 
     @classmethod
@@ -179,6 +290,56 @@ class Floe:
         return cls._made({"floe": floe, "mesh": mesh}, thickness, loads, support, sections)
 
     @classmethod
+    def from_gmsh(cls, path, *, thickness=None, loads=None, support=None, **sections):
+        """A floe of a Gmsh MSH 4.1 file (ASCII or binary): its 3-node triangles, and its 1D
+        physical groups as boundary patches named by ``$PhysicalNames``. Without ``loads``
+        the paper's conditions apply on the patches ``left`` and ``right``. The other
+        arguments are those of :meth:`rectangle`."""
+        config = {"mesh": {"kind": "gmsh", "file": os.path.abspath(os.fspath(path))}}
+        return cls._made(config, thickness, loads, support, sections)
+
+    @classmethod
+    def from_mesh(cls, nodes, triangles, patches=None, *, thickness=None, loads=None,
+                  support=None, **sections):
+        """A floe of any triangulation: ``nodes`` an (n, 2) array (m), ``triangles`` an
+        (m, 3) array of 0-based node indices (either orientation), ``patches`` a dict
+        ``{name: (k, 2) array of boundary edges}`` (node index pairs) naming parts of the
+        boundary. The mesh is checked as the command line checks a Gmsh file (indices in
+        range, no degenerate or duplicate triangles, patch edges on the boundary). The other
+        arguments are those of :meth:`rectangle`."""
+        if hasattr(nodes, "tolist"):
+            nodes = nodes.tolist()
+        try:
+            points = [(float(p[0]), float(p[1])) for p in nodes]
+            if any(len(p) != 2 for p in nodes):
+                raise ValueError
+        except (TypeError, ValueError, IndexError):
+            raise TypeError("`nodes`: expected an (n, 2) array of coordinates") from None
+        if not points:
+            raise ValueError("`nodes`: the mesh has no nodes")
+        if not all(math.isfinite(v) for p in points for v in p):
+            raise ValueError("`nodes`: a coordinate is not a finite number")
+        cells = _index_rows(triangles, 3, "triangles")
+        edges = {str(name): _index_rows(e, 2, f"patches[{name!r}]")
+                 for name, e in (patches or {}).items()}
+        for name in edges:
+            if not name or any(c in name for c in '"\n'):
+                raise ValueError(f"`patches`: {name!r} is not a patch name")
+        for argument, rows in [("triangles", cells)] + [
+                (f"patches[{n!r}]", e) for n, e in edges.items()]:
+            for k, row in enumerate(rows):
+                if any(v >= len(points) for v in row):
+                    raise ValueError(
+                        f"`{argument}`: row {k} refers to a node beyond the {len(points)} nodes")
+        files = tempfile.TemporaryDirectory(prefix="floecrack-mesh-")
+        path = os.path.join(files.name, "mesh.msh")
+        _write_msh(path, points, cells, edges)
+        floe = cls.from_gmsh(path, thickness=thickness, loads=loads, support=support,
+                             **sections)
+        floe._files = files
+        return floe
+
+    @classmethod
     def _made(cls, config, thickness, loads, support, sections):
         """A floe of ``config`` with the common arguments of the constructors."""
         if thickness is not None:
@@ -199,13 +360,21 @@ class Floe:
         run's ``config.toml``), as a dict."""
         return json.loads(_native.resolve(self._config))
 
-    def run(self, loading=None, **sections):
+    def run(self, loading=None, *, progress=None, **sections):
         """Solves the floe and returns its :class:`Result`.
 
         ``loading``: the ``[loading]`` section (``{"kind": "tension"}``, ``{"kind":
         "traction-ramp", "step": 1e3}``) or just its kind as a string; other sections as
-        keywords update the floe's for this run only. The GIL is released while it computes.
-        Raises ``ValueError`` for bad input and :class:`NumericalError` when the solver fails.
+        keywords update the floe's for this run only. ``progress``: by default a tqdm bar of
+        the load steps when tqdm is installed (nothing is printed otherwise), ``False`` for
+        none, or a callable ``progress(index, step)`` called after every load step with the
+        step's dict of ``summary.json``.
+
+        The GIL is released while it computes, so other Python threads run. Ctrl-C stops the
+        run at the end of the current load step and raises ``KeyboardInterrupt`` (a run
+        writes no files, so nothing is left half-written); so does an exception raised by
+        ``progress``. Raises ``ValueError`` for bad input and :class:`NumericalError` when
+        the solver fails.
         """
         if isinstance(loading, str):
             loading = {"kind": loading}
@@ -213,22 +382,27 @@ class Floe:
         if loading is not None:
             extra["loading"] = loading
         config = _merge(copy.deepcopy(self._config), extra)
-        return Result(_native.run(config))
+        return _run_with_progress(progress, config,
+                                  lambda callback: Result(_native.run(config, callback)))
 
-    def ramp(self, start=None, step=None, max=None, search=None, **sections):
+    def ramp(self, start=None, step=None, max=None, search=None, *, progress=None,
+             **sections):
         """Raises the load until the floe breaks (``loading.kind = "traction-ramp"``): from
         ``start`` by ``step`` up to ``max`` (N/m, or load factors with ``loads``),
         ``search="bisect"`` to bisect over the ramp's loads. Returns the :class:`Result`,
-        whose :attr:`Result.critical_load` is the first load at which the floe broke."""
+        whose :attr:`Result.critical_load` is the first load at which the floe broke.
+        ``progress`` and the other keywords are those of :meth:`run`."""
         loading = {"kind": "traction-ramp", "start": start, "step": step, "max": max,
                    "search": search}
-        return self.run(loading={k: v for k, v in loading.items() if v is not None}, **sections)
+        return self.run(loading={k: v for k, v in loading.items() if v is not None},
+                        progress=progress, **sections)
 
     def __repr__(self):
         return f"floecrack.Floe({self._config!r})"
 
 
-def split(polygon, contacts, *, width=None, ramp=False, thickness=None, config=None):
+def split(polygon, contacts, *, width=None, ramp=False, thickness=None, config=None,
+          progress=None):
     """``floecrack split``: does this floe break under these contact forces, and into which
     pieces?
 
@@ -240,6 +414,7 @@ def split(polygon, contacts, *, width=None, ramp=False, thickness=None, config=N
     1 until the floe breaks. ``config``: a configuration dict for everything else (mesh
     sizes, material). The floe is free (inertia relief) and meshed by the Delaunay mesher.
     Returns the :class:`Result`; its ``pieces`` are the fragments, the whole floe when it held.
+    ``progress``, Ctrl-C and the GIL are as in :meth:`Floe.run`.
     """
     if hasattr(polygon, "__geo_interface__"):
         polygon = polygon.__geo_interface__
@@ -262,8 +437,12 @@ def split(polygon, contacts, *, width=None, ramp=False, thickness=None, config=N
             f.write("other_id,Fx,Fy,px,py,torque,overlap\n")
             for row in rows:
                 f.write(",".join(repr(v) for v in row) + "\n")
-        run = _native.split(floe_path, contacts_path, width, ramp, config)
-    return Result(run)
+        total = {"loading": {"kind": "traction-ramp", "start": 0.1, "step": 0.1,
+                             "max": 100.0 if ramp else 1.0}}
+        return _run_with_progress(
+            progress, total,
+            lambda callback: Result(_native.split(floe_path, contacts_path, width, ramp,
+                                                  config, callback)))
 
 
 def _plain(value):
@@ -428,6 +607,29 @@ class Result:
         """The cracks of the final state, a list of :class:`Crack`."""
         return [Crack(f) for f in self._features()
                 if f["geometry"]["type"] in ("LineString", "MultiLineString")]
+
+    def plot(self, ax=None, *, cmap="viridis", outline="white"):
+        """Draws the phase field s on the mesh (a ``tripcolor``, 0 broken to 1 intact) with
+        the pieces outlined, on ``ax`` (the current axes when None); returns the axes.
+        Needs matplotlib."""
+        try:
+            import matplotlib.pyplot as plt
+        except ImportError:
+            raise ImportError("Result.plot needs matplotlib: pip install matplotlib") from None
+        if ax is None:
+            ax = plt.gca()
+        nodes = self.nodes
+        mesh = ax.tripcolor(nodes[:, 0], nodes[:, 1], self.triangles, self.s, cmap=cmap,
+                            vmin=0.0, vmax=1.0, shading="gouraud")
+        for piece in self.pieces:
+            for ring in piece.__geo_interface__["coordinates"]:
+                ax.plot([p[0] for p in ring], [p[1] for p in ring], color=outline,
+                        linewidth=1.0)
+        ax.figure.colorbar(mesh, ax=ax, label="phase field s")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        return ax
 
     def write(self, directory):
         """Writes the command line's files into ``directory`` (created when missing):

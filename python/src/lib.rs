@@ -172,12 +172,55 @@ impl From<RunFailure> for PyErr {
     }
 }
 
-/// Sets up and runs the floe of `config` with the GIL released.
-fn run_config(py: Python<'_>, config: Config, parent: Option<serde_json::Value>) -> PyResult<Run> {
-    let (floe, report) = py.detach(move || -> Result<(Floe, RunReport), RunFailure> {
-        let mut floe = Floe::new(&config).map_err(RunFailure::Setup)?;
-        let report = floe.run(|_, _| {}).map_err(RunFailure::Solve)?;
-        Ok((floe, report))
+/// The payload of the unwinding that stops a run from its step callback (a Ctrl-C, an
+/// exception in the progress callback). It is raised with `resume_unwind`, which runs no
+/// panic hook: nothing is printed, and the floe being run is dropped on the way out.
+struct Interrupted;
+
+/// Sets up and runs the floe of `config` with the GIL released. After every load step the
+/// GIL is taken back briefly to run Python's signal handlers (Ctrl-C raises
+/// `KeyboardInterrupt` there) and to call `progress(index, step_json)`; an exception from
+/// either stops the run and is raised. Nothing has been written: a run writes no files.
+fn run_config(
+    py: Python<'_>,
+    config: Config,
+    parent: Option<serde_json::Value>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Run> {
+    let (floe, report) = py.detach(move || -> PyResult<(Floe, RunReport)> {
+        let mut stopped: Option<PyErr> = None;
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(
+            || -> Result<(Floe, RunReport), RunFailure> {
+                let mut floe = Floe::new(&config).map_err(RunFailure::Setup)?;
+                let mut index = 0usize;
+                let report = floe
+                    .run(|step, _| {
+                        index += 1;
+                        let checked = Python::attach(|py| -> PyResult<()> {
+                            py.check_signals()?;
+                            if let Some(callback) = &progress {
+                                let text = serde_json::to_string(step)
+                                    .map_err(|e| PyValueError::new_err(e.to_string()))?;
+                                callback.call1(py, (index, text))?;
+                            }
+                            Ok(())
+                        });
+                        if let Err(e) = checked {
+                            stopped = Some(e);
+                            std::panic::resume_unwind(Box::new(Interrupted));
+                        }
+                    })
+                    .map_err(RunFailure::Solve)?;
+                Ok((floe, report))
+            },
+        ));
+        match outcome {
+            Ok(result) => result.map_err(PyErr::from),
+            Err(payload) if payload.is::<Interrupted>() => Err(stopped
+                .take()
+                .unwrap_or_else(|| PyRuntimeError::new_err("the run was interrupted"))),
+            Err(payload) => std::panic::resume_unwind(payload),
+        }
     })?;
     Ok(Run {
         floe,
@@ -195,18 +238,24 @@ fn resolve(config: Option<&Bound<'_, PyDict>>) -> PyResult<String> {
     serde_json::to_string(&config).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
-/// Runs the floe of a configuration dict (the TOML file's sections) with the GIL released.
+/// Runs the floe of a configuration dict (the TOML file's sections) with the GIL released;
+/// `progress(index, step_json)` is called after every load step.
 #[pyfunction]
-#[pyo3(signature = (config=None))]
-fn run(py: Python<'_>, config: Option<&Bound<'_, PyDict>>) -> PyResult<Run> {
+#[pyo3(signature = (config=None, progress=None))]
+fn run(
+    py: Python<'_>,
+    config: Option<&Bound<'_, PyDict>>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Run> {
     let config = load_config(config, &[])?;
-    run_config(py, config, None)
+    run_config(py, config, None, progress)
 }
 
 /// `floecrack split`: the floe of a GeoJSON file under the contact forces of a CSV file,
 /// everything else from the configuration dict.
 #[pyfunction]
-#[pyo3(signature = (floe, contacts, width=None, ramp=false, config=None))]
+#[pyo3(signature = (floe, contacts, width=None, ramp=false, config=None, progress=None))]
+#[allow(clippy::too_many_arguments)]
 fn split(
     py: Python<'_>,
     floe: PathBuf,
@@ -214,6 +263,7 @@ fn split(
     width: Option<f64>,
     ramp: bool,
     config: Option<&Bound<'_, PyDict>>,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<Run> {
     let (overrides, parent) =
         experiment::split_overrides(&floe, &contacts, width, ramp).map_err(config_error)?;
@@ -226,7 +276,7 @@ fn split(
             c.file = "contacts".to_string();
         }
     }
-    run_config(py, config, parent)
+    run_config(py, config, parent, progress)
 }
 
 /// A finished run: the floe in its final state and its report.

@@ -215,3 +215,91 @@ def test_split_matches_the_cli(tmp_path):
         assert summary["mesh"]["nodes"] == ours["mesh"]["nodes"]
         assert [s["load"] for s in summary["steps"]] == [s["load"] for s in ours["steps"]]
         assert summary["fragments"] == ours["fragments"]
+
+
+def test_keyboard_interrupt_stops_a_run_cleanly(tmp_path):
+    import _thread
+
+    floe = floecrack.Floe.rectangle(1000, 1000, 40, 40)
+    steps = []
+
+    def interrupt_after_two(index, step):
+        steps.append(step)
+        if index == 2:
+            _thread.interrupt_main()  # as Ctrl-C: SIGINT's handler runs at the next check
+
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            floe.ramp(start=1e3, step=1e3, progress=interrupt_after_two)
+    finally:
+        os.chdir(cwd)
+    # Stopped at the end of the next step's check, long before the 75 steps to 75 kN/m.
+    assert len(steps) == 2
+    assert steps[1]["load"] == 2e3
+    assert list(tmp_path.iterdir()) == []
+    # The interpreter is fine and the floe runs again.
+    assert floe.ramp(progress=False).critical_load == pytest.approx(75e3)
+
+
+def test_progress_callback_sees_every_step_and_its_exceptions_stop_the_run():
+    floe = floecrack.Floe.rectangle(1000, 1000, 20, 20)
+    seen = []
+    result = floe.ramp(progress=lambda i, step: seen.append((i, step["load"])))
+    assert seen == [(i + 1, s["load"]) for i, s in enumerate(result.summary["steps"])]
+
+    def fail(index, step):
+        raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        floe.ramp(progress=fail)
+
+
+def test_from_mesh_and_from_gmsh_match_the_structured_mesh():
+    structured = floecrack.Floe.rectangle(1000, 1000, 20, 20).ramp(progress=False)
+    nodes, triangles = structured.nodes, structured.triangles
+    x, y = nodes[:, 0], nodes[:, 1]
+
+    def side(on):
+        ids = np.flatnonzero(on)
+        ids = ids[np.argsort(x[ids] + y[ids])]
+        return np.stack([ids[:-1], ids[1:]], axis=1)
+
+    patches = {"left": side(x == 0.0), "right": side(x == 1000.0)}
+    floe = floecrack.Floe.from_mesh(nodes, triangles, patches)
+    result = floe.ramp(progress=False)
+    assert result.critical_load == structured.critical_load
+    np.testing.assert_array_equal(result.nodes, nodes)
+    again = floecrack.Floe.from_gmsh(floe.config["mesh"]["file"]).ramp(progress=False)
+    assert again.critical_load == structured.critical_load
+    with pytest.raises(ValueError, match="triangles"):
+        floecrack.Floe.from_mesh(nodes, [[0, 1, 10_000]], patches)
+    gmsh = floecrack.Floe.from_gmsh(DATA / "floe.msh",
+                                    loads=[{"kind": "displacement", "patch": "south", "uy": 0.0,
+                                            "ux": 0.0},
+                                           {"kind": "traction", "patch": "north",
+                                            "traction": [0.0, 1e3]}])
+    assert gmsh.resolved()["mesh"]["kind"] == "gmsh"
+
+
+def test_plot_draws_the_phase_field():
+    matplotlib = pytest.importorskip("matplotlib")
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    result = floecrack.Floe.rectangle(1000, 1000, 20, 20).ramp(progress=False)
+    fig, ax = plt.subplots()
+    assert result.plot(ax) is ax
+    assert len(ax.collections) == 1
+    assert len(ax.lines) >= len(result.pieces)
+    plt.close(fig)
+
+
+def test_help_reads_well():
+    for item in [floecrack, floecrack.Floe, floecrack.Floe.rectangle, floecrack.Floe.from_polygon,
+                 floecrack.Floe.from_mesh, floecrack.Floe.from_gmsh, floecrack.Floe.run,
+                 floecrack.Floe.ramp, floecrack.split, floecrack.Result, floecrack.Result.plot,
+                 floecrack.Result.write, floecrack.Piece, floecrack.Crack,
+                 floecrack.NumericalError]:
+        assert item.__doc__ and len(item.__doc__) > 40, item
