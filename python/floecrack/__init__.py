@@ -30,10 +30,12 @@ __version__ = _native.__version__
 
 __all__ = [
     "Crack",
+    "EnsembleResult",
     "Floe",
     "NumericalError",
     "Piece",
     "Result",
+    "ensemble",
     "split",
     "__version__",
 ]
@@ -443,6 +445,107 @@ def split(polygon, contacts, *, width=None, ramp=False, thickness=None, config=N
             progress, total,
             lambda callback: Result(_native.split(floe_path, contacts_path, width, ramp,
                                                   config, callback)))
+
+
+def ensemble(config=None, samples=1, seed=1, *, jobs=None, directory=None, variant=None,
+             progress=None):
+    """``floecrack ensemble``: ``samples`` random floes of one configuration, in parallel.
+
+    ``config``: a configuration dict or a :class:`Floe` (its thickness is the paper's random
+    network, ``thickness.kind = "dfn"``, unless it sets ``thickness.kind``); floe i draws its
+    network from stream (``seed``, i), so the same seed gives the same floes whatever
+    ``jobs`` (floes at a time; default one per core). ``directory``: the results folder
+    (``floes/<i>.json``, ``results.csv``, ``segments.csv``), resumed when it holds an earlier
+    run of the same ensemble; by default a temporary folder, removed afterwards.
+    ``variant="most-vertical"`` also runs each floe with only its most vertical segment.
+    ``progress``: a tqdm bar of the floes when tqdm is installed (None), nothing (False) or
+    a callable given each event dict (``kind`` "started", "finished" or "failed").
+
+    The GIL is released. Ctrl-C lets the floes being computed finish and be recorded, then
+    raises ``KeyboardInterrupt``; the folder resumes where it stopped. Returns an
+    :class:`EnsembleResult`.
+    """
+    if isinstance(config, Floe):
+        config = config.config
+    if config is not None and not isinstance(config, dict):
+        raise TypeError(f"`config`: expected a dict or a Floe, got {type(config).__name__}")
+    for name, value in [("samples", samples), ("seed", seed)]:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise TypeError(f"`{name}`: expected an integer, got {value!r}")
+        if value < 0:
+            raise ValueError(f"`{name}`: must be at least 0, got {value}")
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
+        raise ValueError(f"`jobs`: must be an integer of at least 1, got {jobs!r}")
+    callback, close = _ensemble_progress(progress)
+    temporary = None
+    if directory is None:
+        temporary = tempfile.TemporaryDirectory(prefix="floecrack-ensemble-")
+        directory = temporary.name
+    try:
+        text = _native.run_ensemble(config, samples, seed, os.fspath(directory), jobs, variant,
+                                    callback)
+    finally:
+        close()
+        if temporary is not None:
+            temporary.cleanup()
+    return EnsembleResult(json.loads(text), None if temporary else os.fspath(directory))
+
+
+def _ensemble_progress(progress):
+    """The native event callback of an ensemble's ``progress`` and the function that ends
+    the display (see :func:`ensemble`)."""
+    if progress is False:
+        return None, lambda: None
+    if callable(progress):
+        return (lambda text: progress(json.loads(text))), lambda: None
+    if progress is not None and progress is not True:
+        raise TypeError("`progress`: expected None, True, False or a callable")
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None, lambda: None
+    bar = tqdm(unit="floe", desc="floecrack ensemble", leave=False)
+
+    def update(text):
+        event = json.loads(text)
+        if event["kind"] in ("started", "finished"):
+            bar.total = event["members"]
+            bar.n = event["done"]
+            bar.set_postfix(broken=event["fractured"], refresh=False)
+            bar.refresh()
+
+    return update, bar.close
+
+
+class EnsembleResult:
+    """The outcome of :func:`ensemble`: ``results`` (one dict per recorded floe, by sample,
+    as in ``floes/<i>.json``: ``critical_load`` in N/m or None, ``fractured``, ``fragments``,
+    ``mean_thickness``, ``segments``, ...), ``critical_loads`` (a numpy array, NaN for floes
+    that did not break), the counts ``members``, ``computed``, ``skipped``, ``fractured``,
+    ``failures`` (dicts of ``sample`` and ``message``), ``seconds`` and ``directory`` (None
+    for a temporary folder)."""
+
+    def __init__(self, outcome, directory):
+        self.results = outcome["results"]
+        self.members = outcome["members"]
+        self.computed = outcome["computed"]
+        self.skipped = outcome["skipped"]
+        self.fractured = outcome["fractured"]
+        self.failures = outcome["failures"]
+        self.seconds = outcome["seconds"]
+        self.directory = directory
+
+    @property
+    def critical_loads(self):
+        """The critical loads by sample (N/m), a float64 array with NaN for unbroken floes."""
+        import numpy as np
+
+        return np.array([r["critical_load"] if r["critical_load"] is not None else np.nan
+                         for r in self.results], dtype=np.float64)
+
+    def __repr__(self):
+        return (f"floecrack.EnsembleResult(members={self.members}, "
+                f"fractured={self.fractured}, failures={len(self.failures)})")
 
 
 def _plain(value):

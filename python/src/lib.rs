@@ -4,6 +4,7 @@
 //! these functions in documented classes; everything numerical is the floecrack crate's.
 
 use floecrack::config::{Config, ConfigError, ConfigSource};
+use floecrack::ensemble;
 use floecrack::experiment::{self, Floe, RunReport};
 use floecrack::output::{self, Summary};
 use floecrack::post::{self, fragments};
@@ -14,6 +15,8 @@ use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::path::PathBuf;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 pyo3::create_exception!(
     floecrack,
@@ -279,6 +282,159 @@ fn split(
     run_config(py, config, parent, progress)
 }
 
+/// The JSON of an ensemble's progress event, for the Python callback.
+fn progress_json(p: &ensemble::Progress) -> serde_json::Value {
+    use serde_json::json;
+    match p {
+        ensemble::Progress::Started {
+            members,
+            already_done,
+            already_fractured,
+            to_run,
+        } => json!({"kind": "started", "members": members, "done": already_done,
+                    "fractured": already_fractured, "to_run": to_run}),
+        ensemble::Progress::Finished {
+            result,
+            done,
+            fractured,
+            members,
+        } => json!({"kind": "finished", "members": members, "done": done,
+                    "fractured": fractured, "result": result}),
+        ensemble::Progress::Failed { sample, message } => {
+            json!({"kind": "failed", "sample": sample, "message": message})
+        }
+    }
+}
+
+/// `floecrack ensemble`: `samples` random floes of one configuration dict (the random
+/// network unless it sets `thickness.kind`), floe i on stream (seed, i), `jobs` at a time,
+/// recorded into `directory` (resumable). Returns the outcome as JSON. The GIL is released;
+/// every 50 ms it is taken back to run Python's signal handlers: Ctrl-C lets the floes being
+/// computed finish and be recorded, then raises `KeyboardInterrupt` (the folder resumes).
+#[pyfunction]
+#[pyo3(signature = (config, samples, seed, directory, jobs=None, variant=None, progress=None))]
+#[allow(clippy::too_many_arguments)]
+fn run_ensemble(
+    py: Python<'_>,
+    config: Option<&Bound<'_, PyDict>>,
+    samples: u64,
+    seed: u64,
+    directory: PathBuf,
+    jobs: Option<usize>,
+    variant: Option<String>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<String> {
+    let sets_kind = config
+        .and_then(|d| d.get_item("thickness").ok().flatten())
+        .and_then(|t| t.cast::<PyDict>().ok().map(|t| t.contains("kind")))
+        .transpose()?
+        .unwrap_or(false);
+    let extra = if sets_kind {
+        Vec::new()
+    } else {
+        vec!["thickness.kind=dfn".to_string()]
+    };
+    // The dict's own keys come after the network default, as a file's do on the command line.
+    let mut overrides = extra;
+    if let Some(d) = config {
+        overrides.extend(dict_overrides(d)?);
+    }
+    let config = Config::from_source(&ConfigSource {
+        file: None,
+        overrides,
+    })
+    .map_err(config_error)?;
+    let variant = match variant.as_deref() {
+        None => None,
+        Some("most-vertical") => Some(ensemble::Variant::MostVertical),
+        Some(other) => {
+            return Err(PyValueError::new_err(format!(
+                "`variant`: expected \"most-vertical\" or None, got {other:?}"
+            )));
+        }
+    };
+    let ensemble_error = |e: ensemble::EnsembleError| {
+        if e.is_input() {
+            PyValueError::new_err(e.to_string())
+        } else {
+            match e {
+                ensemble::EnsembleError::Io { .. } => PyOSError::new_err(e.to_string()),
+                e => NumericalError::new_err(e.to_string()),
+            }
+        }
+    };
+    let study =
+        ensemble::Ensemble::new(config, seed, samples, variant, None).map_err(ensemble_error)?;
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let cancel = AtomicBool::new(false);
+    let stopped: Mutex<Option<PyErr>> = Mutex::new(None);
+    let stop = |e: PyErr| {
+        if let Ok(mut s) = stopped.lock() {
+            s.get_or_insert(e);
+        }
+        cancel.store(true, Ordering::SeqCst);
+    };
+    let on_progress = |p: ensemble::Progress| {
+        if cancel.load(Ordering::SeqCst) {
+            std::panic::resume_unwind(Box::new(Interrupted));
+        }
+        if let Some(callback) = &progress {
+            let text = progress_json(&p).to_string();
+            if let Err(e) = Python::attach(|py| callback.call1(py, (text,)).map(|_| ())) {
+                stop(e);
+                std::panic::resume_unwind(Box::new(Interrupted));
+            }
+        }
+    };
+    let outcome = py.detach(|| {
+        std::thread::scope(|scope| {
+            let worker = scope.spawn(|| {
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    ensemble::run(&study, &directory, jobs, &on_progress)
+                }))
+            });
+            while !worker.is_finished() {
+                std::thread::sleep(std::time::Duration::from_millis(50));
+                if !cancel.load(Ordering::SeqCst)
+                    && let Err(e) = Python::attach(|py| py.check_signals())
+                {
+                    stop(e);
+                }
+            }
+            worker.join()
+        })
+    });
+    let interrupted = stopped.lock().ok().and_then(|mut s| s.take());
+    match outcome {
+        Ok(Ok(result)) => {
+            if let Some(e) = interrupted {
+                return Err(e);
+            }
+            let outcome = result.map_err(ensemble_error)?;
+            let failures: Vec<serde_json::Value> = outcome
+                .failures
+                .iter()
+                .map(|(sample, message)| serde_json::json!({"sample": sample, "message": message}))
+                .collect();
+            Ok(serde_json::json!({
+                "members": outcome.members,
+                "skipped": outcome.skipped,
+                "computed": outcome.computed,
+                "fractured": outcome.fractured,
+                "failures": failures,
+                "seconds": outcome.seconds,
+                "results": outcome.results,
+            })
+            .to_string())
+        }
+        Ok(Err(payload)) | Err(payload) if payload.is::<Interrupted>() => {
+            Err(interrupted
+                .unwrap_or_else(|| PyRuntimeError::new_err("the ensemble was interrupted")))
+        }
+        Ok(Err(payload)) | Err(payload) => std::panic::resume_unwind(payload),
+    }
+}
+
 /// A finished run: the floe in its final state and its report.
 #[pyclass(module = "floecrack._native", frozen)]
 struct Run {
@@ -391,6 +547,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(resolve, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(split, m)?)?;
+    m.add_function(wrap_pyfunction!(run_ensemble, m)?)?;
     m.add_class::<Run>()?;
     Ok(())
 }

@@ -303,3 +303,48 @@ def test_help_reads_well():
                  floecrack.Result.write, floecrack.Piece, floecrack.Crack,
                  floecrack.NumericalError]:
         assert item.__doc__ and len(item.__doc__) > 40, item
+
+
+def test_ensemble_is_reproducible_whatever_the_jobs(tmp_path):
+    config = {"mesh": {"nx": 20, "ny": 20}, "thickness": {"count": 3}}
+    one = floecrack.ensemble(config, samples=3, seed=5, jobs=1, progress=False)
+    two = floecrack.ensemble(config, samples=3, seed=5, jobs=2, directory=tmp_path / "e")
+    assert one.members == 3 and one.computed == 3 and one.directory is None
+    np.testing.assert_array_equal(one.critical_loads, two.critical_loads)
+    assert np.isfinite(one.critical_loads).any()
+    assert [r["segments"] for r in one.results] == [r["segments"] for r in two.results]
+    assert (tmp_path / "e" / "results.csv").is_file()
+    again = floecrack.ensemble(config, samples=3, seed=5, directory=tmp_path / "e")
+    assert again.skipped == 3 and again.computed == 0
+    with pytest.raises(ValueError, match="samples"):
+        floecrack.ensemble(config, samples=0, seed=5)
+    if cli() is not None:
+        status, _, err = cli_run(tmp_path, "ensemble", "--samples", "3", "--seed", "5",
+                                 "--set", "mesh.nx=20", "--set", "mesh.ny=20",
+                                 "--set", "thickness.count=3", "--quiet", "--out", "cli")
+        assert status == 0, err
+        floes = [json.loads(p.read_text())
+                 for p in sorted((tmp_path / "cli" / "floes").glob("*.json"))]
+        assert [f["critical_load"] for f in floes] == [r["critical_load"] for r in one.results]
+
+
+def test_ensemble_keyboard_interrupt_leaves_a_folder_that_resumes(tmp_path):
+    import _thread
+
+    config = {"mesh": {"nx": 10, "ny": 10}, "thickness": {"count": 3}}
+    seen = []
+
+    def interrupt(event):
+        seen.append(event["kind"])
+        if event["kind"] == "finished" and event["done"] == 1:
+            _thread.interrupt_main()
+
+    with pytest.raises(KeyboardInterrupt):
+        floecrack.ensemble(config, samples=6, seed=2, jobs=1, directory=tmp_path / "e",
+                           progress=interrupt)
+    recorded = sorted(p.name for p in (tmp_path / "e" / "floes").iterdir())
+    assert 1 <= len(recorded) < 6
+    assert all(name.endswith(".json") for name in recorded)
+    rest = floecrack.ensemble(config, samples=6, seed=2, jobs=1, directory=tmp_path / "e",
+                              progress=False)
+    assert rest.skipped == len(recorded) and rest.members == 6
