@@ -250,7 +250,7 @@ class Floe:
 
     @classmethod
     def rectangle(cls, width=1000.0, height=1000.0, nx=200, ny=200, *, thickness=None,
-                  loads=None, support=None, **sections):
+                  loads=None, contacts=None, contact_width=None, support=None, **sections):
         """The paper's rectangle [0, width] × [0, height] (m) on the structured mesh of
         ``nx`` × ``ny`` squares, each split in two triangles.
 
@@ -258,16 +258,21 @@ class Floe:
         "count": 10, "seed": 3}`` for the random network) or a list of thin-ice segments
         ``(a, b, height)``. ``loads``: a list of ``[[loads]]`` dicts (``{"kind": "traction",
         "patch": "left", "traction": [-1.0, 0.0]}``); without them the paper's conditions
-        apply (right edge clamped, left edge loaded). ``support="free"``: nothing holds the
-        floe. Other sections as keywords (``material={"toughness": 20}``).
+        apply (right edge clamped, left edge loaded). ``contacts``: an (n, 7) array of a
+        discrete-element model's rows ``other_id, Fx, Fy, px, py, torque, overlap``, each a
+        force (N) at (px, py) spread over ``contact_width`` m of boundary (a ``contacts``
+        load; a ``loads`` entry may also hold a ``contacts`` array). ``support="free"``:
+        nothing holds the floe (inertia relief). Other sections as keywords
+        (``material={"toughness": 20}``).
         """
         config = {"floe": {"shape": "rectangle", "width": width, "height": height},
                   "mesh": {"kind": "structured", "nx": nx, "ny": ny}}
-        return cls._made(config, thickness, loads, support, sections)
+        return cls._made(config, thickness, loads, support, sections, contacts, contact_width)
 
     @classmethod
     def from_polygon(cls, geometry, cell_size=None, fine_cell_size=None, *, patches=None,
-                     thickness=None, loads=None, support=None, **sections):
+                     thickness=None, loads=None, contacts=None, contact_width=None,
+                     support=None, **sections):
         """A polygon floe, meshed by the graded constrained Delaunay mesher.
 
         ``geometry``: a shapely Polygon (anything with ``__geo_interface__``) or a GeoJSON
@@ -289,20 +294,23 @@ class Floe:
             floe["patches"] = [{"name": str(name), "edges": [int(e) for e in edges]}
                                for name, edges in patches.items()]
         mesh = {"kind": "delaunay", "cell_size": cell_size, "fine_cell_size": fine_cell_size}
-        return cls._made({"floe": floe, "mesh": mesh}, thickness, loads, support, sections)
+        return cls._made({"floe": floe, "mesh": mesh}, thickness, loads, support, sections,
+                         contacts, contact_width)
 
     @classmethod
-    def from_gmsh(cls, path, *, thickness=None, loads=None, support=None, **sections):
+    def from_gmsh(cls, path, *, thickness=None, loads=None, contacts=None, contact_width=None,
+                  support=None, **sections):
         """A floe of a Gmsh MSH 4.1 file (ASCII or binary): its 3-node triangles, and its 1D
         physical groups as boundary patches named by ``$PhysicalNames``. Without ``loads``
         the paper's conditions apply on the patches ``left`` and ``right``. The other
         arguments are those of :meth:`rectangle`."""
         config = {"mesh": {"kind": "gmsh", "file": os.path.abspath(os.fspath(path))}}
-        return cls._made(config, thickness, loads, support, sections)
+        return cls._made(config, thickness, loads, support, sections, contacts, contact_width,
+                         sections.pop("_files", None))
 
     @classmethod
     def from_mesh(cls, nodes, triangles, patches=None, *, thickness=None, loads=None,
-                  support=None, **sections):
+                  contacts=None, contact_width=None, support=None, **sections):
         """A floe of any triangulation: ``nodes`` an (n, 2) array (m), ``triangles`` an
         (m, 3) array of 0-based node indices (either orientation), ``patches`` a dict
         ``{name: (k, 2) array of boundary edges}`` (node index pairs) naming parts of the
@@ -336,21 +344,39 @@ class Floe:
         files = tempfile.TemporaryDirectory(prefix="floecrack-mesh-")
         path = os.path.join(files.name, "mesh.msh")
         _write_msh(path, points, cells, edges)
-        floe = cls.from_gmsh(path, thickness=thickness, loads=loads, support=support,
+        return cls.from_gmsh(path, thickness=thickness, loads=loads, contacts=contacts,
+                             contact_width=contact_width, support=support, _files=files,
                              **sections)
-        floe._files = files
-        return floe
 
     @classmethod
-    def _made(cls, config, thickness, loads, support, sections):
-        """A floe of ``config`` with the common arguments of the constructors."""
+    def _made(cls, config, thickness, loads, support, sections, contacts=None, width=None,
+              files=None):
+        """A floe of ``config`` with the common arguments of the constructors: ``contacts``
+        (an (n, 7) array) becomes a ``contacts`` load, as does every entry of ``loads`` that
+        holds a ``contacts`` array instead of a ``file``; their tables are written into a
+        folder the floe keeps for its lifetime."""
         if thickness is not None:
             config["thickness"] = _thickness(thickness)
-        if loads is not None:
-            config["loads"] = [dict(load) for load in loads]
+        entries = [dict(load) for load in (loads or [])]
+        if contacts is not None:
+            entries.append({"kind": "contacts", "contacts": contacts, "width": width})
+        for k, load in enumerate(entries):
+            if "contacts" not in load:
+                continue
+            rows = _contact_rows(load.pop("contacts"), f"loads[{k}].contacts")
+            if files is None:
+                files = tempfile.TemporaryDirectory(prefix="floecrack-floe-")
+            path = os.path.join(files.name, f"contacts-{k}.csv")
+            _write_contacts(path, rows)
+            load["kind"] = "contacts"
+            load["file"] = path
+        if loads is not None or contacts is not None:
+            config["loads"] = entries
         if support is not None:
             config["boundary"] = {"support": support}
-        return cls(config, **sections)
+        floe = cls(config, **sections)
+        floe._files = files
+        return floe
 
     @property
     def config(self):
@@ -435,10 +461,7 @@ def split(polygon, contacts, *, width=None, ramp=False, thickness=None, config=N
         contacts_path = os.path.join(tmp, "contacts.csv")
         with open(floe_path, "w", encoding="utf-8") as f:
             json.dump(polygon, f)
-        with open(contacts_path, "w", encoding="utf-8") as f:
-            f.write("other_id,Fx,Fy,px,py,torque,overlap\n")
-            for row in rows:
-                f.write(",".join(repr(v) for v in row) + "\n")
+        _write_contacts(contacts_path, rows)
         total = {"loading": {"kind": "traction-ramp", "start": 0.1, "step": 0.1,
                              "max": 100.0 if ramp else 1.0}}
         return _run_with_progress(
@@ -559,25 +582,33 @@ def _plain(value):
     return value
 
 
-def _contact_rows(contacts):
+def _contact_rows(contacts, argument="contacts"):
     """The rows of an (n, 7) contacts array as lists of floats."""
     if hasattr(contacts, "tolist"):
         contacts = contacts.tolist()
     try:
         rows = [[float(v) for v in row] for row in contacts]
     except (TypeError, ValueError):
-        raise TypeError("`contacts`: expected an (n, 7) array of numbers") from None
+        raise TypeError(f"`{argument}`: expected an (n, 7) array of numbers") from None
     for k, row in enumerate(rows):
         if len(row) != 7:
             raise ValueError(
-                f"`contacts`: row {k} has {len(row)} columns, expected 7 "
+                f"`{argument}`: row {k} has {len(row)} columns, expected 7 "
                 f"(other_id, Fx, Fy, px, py, torque, overlap)"
             )
         if not all(math.isfinite(v) for v in row):
-            raise ValueError(f"`contacts`: row {k} has a value that is not a finite number")
+            raise ValueError(f"`{argument}`: row {k} has a value that is not a finite number")
     if not rows:
-        raise ValueError("`contacts`: has no contact rows")
+        raise ValueError(f"`{argument}`: has no contact rows")
     return rows
+
+
+def _write_contacts(path, rows):
+    """Writes contact rows as the CSV table ``floecrack split`` and ``contacts`` loads read."""
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("other_id,Fx,Fy,px,py,torque,overlap\n")
+        for row in rows:
+            f.write(",".join(repr(v) for v in row) + "\n")
 
 
 class _Feature:

@@ -348,3 +348,21 @@ def test_ensemble_keyboard_interrupt_leaves_a_folder_that_resumes(tmp_path):
     rest = floecrack.ensemble(config, samples=6, seed=2, jobs=1, directory=tmp_path / "e",
                               progress=False)
     assert rest.skipped == len(recorded) and rest.members == 6
+
+
+def test_contacts_array_becomes_force_loads():
+    geometry = json.loads((DATA / "split-floe.geojson").read_text())
+    contacts = np.loadtxt(DATA / "contacts.csv", delimiter=",", comments="#", skiprows=4)
+    floe = floecrack.Floe.from_polygon(geometry, cell_size=60.0, fine_cell_size=20.0,
+                                       contacts=contacts, contact_width=40.0, support="free",
+                                       loading={"kind": "traction-ramp", "start": 0.5,
+                                                "step": 0.5, "max": 1.0})
+    loads = floe.resolved()["loads"]
+    assert [load["kind"] for load in loads] == ["force"] * 3
+    assert [load["force"] for load in loads] == contacts[:, 1:3].tolist()
+    assert [load["at"] for load in loads] == contacts[:, 3:5].tolist()
+    assert all(load["width"] == 40.0 for load in loads)
+    result = floe.run(progress=False)
+    assert len(result.summary["steps"]) == 2
+    with pytest.raises(ValueError, match=r"`loads\[0\].contacts`: row 0 has 3 columns"):
+        floecrack.Floe.rectangle(loads=[{"kind": "contacts", "contacts": [[1, 2, 3]]}])
