@@ -53,13 +53,6 @@ except ImportError:
     print(f"results in {out} (install matplotlib for thin_line.png)")
 else:
     fig, ax = plt.subplots(figsize=(6, 5))
-    mesh = ax.tripcolor(result.nodes[:, 0], result.nodes[:, 1], result.triangles, result.s,
-                        cmap="viridis", vmin=0.0, vmax=1.0, shading="gouraud")
-    for piece in pieces:
-        ax.plot(*piece.exterior.xy, color="white", linewidth=1.5)
-    fig.colorbar(mesh, ax=ax, label="phase field s")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
+    result.plot(ax)  # s on the mesh (tripcolor), the pieces outlined
     fig.savefig(f"{out}/thin_line.png", dpi=120)
     print(f"results and thin_line.png in {out}")

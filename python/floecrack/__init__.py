@@ -742,7 +742,7 @@ class Result:
         return [Crack(f) for f in self._features()
                 if f["geometry"]["type"] in ("LineString", "MultiLineString")]
 
-    def plot(self, ax=None, *, cmap="viridis", outline="white"):
+    def plot(self, ax=None, *, cmap="viridis", outline="crimson"):
         """Draws the phase field s on the mesh (a ``tripcolor``, 0 broken to 1 intact) with
         the pieces outlined, on ``ax`` (the current axes when None); returns the axes.
         Needs matplotlib."""
