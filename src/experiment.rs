@@ -971,6 +971,15 @@ pub fn describe_step(index: usize, config: &Config, s: &StepRecord) -> String {
     )
 }
 
+/// The memory available to a new run, bytes (`MemAvailable` of `/proc/meminfo`; `None`
+/// where it cannot be read). Compared with [`memory_estimate`] before a run starts.
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib.saturating_mul(1024))
+}
+
 /// The memory a run on a mesh of `nodes` nodes needs, bytes: 20 MiB plus 300·log₂(n) bytes
 /// per node, which bounds what was measured (maximum resident set of one traction step:
 /// 58 MB at 100 × 100 cells, 175 MB at 200 × 200, 658 MB at 400 × 400; the Cholesky factor

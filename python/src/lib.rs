@@ -156,6 +156,30 @@ fn load_config(config: Option<&Bound<'_, PyDict>>, extra: &[String]) -> PyResult
     Config::from_source(&source).map_err(config_error)
 }
 
+/// Refuses, as the command line does, a mesh of about `nodes` nodes run `parallel` at a
+/// time whose memory estimate exceeds the memory available (`what` names the function): an
+/// allocation failure would abort the interpreter, a ValueError does not.
+fn check_memory(nodes: Option<u64>, parallel: usize, what: &str) -> PyResult<()> {
+    let (Some(nodes), Some(available)) = (nodes, experiment::available_memory()) else {
+        return Ok(());
+    };
+    let need = experiment::memory_estimate(nodes).saturating_mul(parallel.max(1) as u64);
+    if need <= available {
+        return Ok(());
+    }
+    let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+    let (jobs, fewer) = if parallel > 1 {
+        (format!(" ({parallel} floes at a time)"), " or fewer jobs")
+    } else {
+        (String::new(), "")
+    };
+    Err(PyValueError::new_err(format!(
+        "{what}: a mesh of about {nodes} nodes needs about {:.1} GiB{jobs}, more than the {:.1} GiB of memory available; choose a coarser mesh{fewer}",
+        gib(need),
+        gib(available),
+    )))
+}
+
 /// Why a run failed, mapped as the command line maps it.
 enum RunFailure {
     Setup(SolverError),
@@ -251,6 +275,7 @@ fn run(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Run> {
     let config = load_config(config, &[])?;
+    check_memory(experiment::estimated_nodes(&config), 1, "run")?;
     run_config(py, config, None, progress)
 }
 
@@ -279,6 +304,7 @@ fn split(
             c.file = "contacts".to_string();
         }
     }
+    check_memory(experiment::estimated_nodes(&config), 1, "split")?;
     run_config(py, config, parent, progress)
 }
 
@@ -366,6 +392,7 @@ fn run_ensemble(
     let study =
         ensemble::Ensemble::new(config, seed, samples, variant, None).map_err(ensemble_error)?;
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    check_memory(experiment::estimated_nodes(&study.config), jobs, "ensemble")?;
     let cancel = AtomicBool::new(false);
     let stopped: Mutex<Option<PyErr>> = Mutex::new(None);
     let stop = |e: PyErr| {

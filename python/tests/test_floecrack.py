@@ -366,3 +366,10 @@ def test_contacts_array_becomes_force_loads():
     assert len(result.summary["steps"]) == 2
     with pytest.raises(ValueError, match=r"`loads\[0\].contacts`: row 0 has 3 columns"):
         floecrack.Floe.rectangle(loads=[{"kind": "contacts", "contacts": [[1, 2, 3]]}])
+
+
+def test_a_mesh_beyond_memory_is_refused_not_a_crash():
+    # 400 million nodes need about 3 TB: refused before anything is allocated.
+    floe = floecrack.Floe.rectangle(1000, 1000, 20_000, 20_000)
+    with pytest.raises(ValueError, match="run: a mesh of about 400040001 nodes needs about"):
+        floe.run()

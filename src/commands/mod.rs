@@ -87,19 +87,11 @@ pub fn set_force(force: bool) {
     FORCE.store(force, std::sync::atomic::Ordering::Relaxed);
 }
 
-/// The memory available to new work, bytes (Linux's MemAvailable), if the system says.
-fn available_memory() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib.saturating_mul(1024))
-}
-
 /// Refuses (bad input, exit 2) a mesh of about `nodes` nodes, run `parallel` at a time,
 /// whose memory estimate exceeds the memory available, unless `--force` is given; the
 /// message gives the estimate, so that the user can choose a coarser mesh or fewer jobs.
 pub fn check_memory(nodes: Option<u64>, parallel: usize, what: &str) -> Result<(), Failure> {
-    let (Some(nodes), Some(available)) = (nodes, available_memory()) else {
+    let (Some(nodes), Some(available)) = (nodes, floecrack::experiment::available_memory()) else {
         return Ok(());
     };
     let need = floecrack::experiment::memory_estimate(nodes).saturating_mul(parallel.max(1) as u64);
