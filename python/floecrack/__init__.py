@@ -85,10 +85,54 @@ def _ring(points):
     return ring
 
 
+def _is_nodal(thickness):
+    """Whether a ``thickness`` argument is an array of nodal values (not a list of segments)."""
+    if hasattr(thickness, "shape") and hasattr(thickness, "tolist"):
+        return True
+    return (isinstance(thickness, (list, tuple)) and len(thickness) > 0
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in thickness))
+
+
+def _nodal_grid(values, width, height, nx, ny, folder):
+    """The ``[thickness]`` section of nodal values on the structured rectangle: a ``grid``
+    CSV file in ``folder`` with one ``x, y, h`` row per node, at the mesh's own coordinates
+    (so that the bilinear grid gives back the values at the nodes)."""
+    if hasattr(values, "tolist"):
+        values = values.tolist()
+    flat = values
+    if values and isinstance(values[0], list):
+        if len(values) != ny + 1 or any(len(row) != nx + 1 for row in values):
+            raise ValueError(f"`thickness`: a 2D array of nodal values must be "
+                             f"({ny + 1}, {nx + 1}), (ny + 1, nx + 1)")
+        flat = [v for row in values for v in row]
+    try:
+        flat = [float(v) for v in flat]
+    except (TypeError, ValueError):
+        raise TypeError("`thickness`: nodal values must be numbers") from None
+    if len(flat) != (nx + 1) * (ny + 1):
+        raise ValueError(f"`thickness`: {len(flat)} nodal values for the "
+                         f"{(nx + 1) * (ny + 1)} nodes of the {nx} × {ny} mesh")
+    for k, h in enumerate(flat):
+        if not math.isfinite(h) or h <= 0.0:
+            raise ValueError(f"`thickness`: node {k} has thickness {h!r}, not a positive number")
+    path = os.path.join(folder, "thickness.csv")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("x,y,h\n")
+        for j in range(ny + 1):
+            for i in range(nx + 1):
+                x = width * float(i) / float(nx)
+                y = height * float(j) / float(ny)
+                f.write(f"{x!r},{y!r},{flat[j * (nx + 1) + i]!r}\n")
+    return {"kind": "grid", "file": path}
+
+
 def _thickness(thickness):
     """The ``[thickness]`` section of a ``thickness`` argument."""
     if thickness is None:
         return None
+    if _is_nodal(thickness):
+        raise TypeError("`thickness`: nodal values are taken by Floe.rectangle; on other "
+                        "meshes give a `grid` thickness file ({\"kind\": \"grid\", \"file\": ...})")
     if isinstance(thickness, bool):
         raise TypeError("`thickness`: expected a number, a dict or a list of segments")
     if isinstance(thickness, (int, float)):
@@ -255,8 +299,10 @@ class Floe:
         ``nx`` × ``ny`` squares, each split in two triangles.
 
         ``thickness``: a number (uniform ice, m), a ``[thickness]`` dict (``{"kind": "dfn",
-        "count": 10, "seed": 3}`` for the random network) or a list of thin-ice segments
-        ``(a, b, height)``. ``loads``: a list of ``[[loads]]`` dicts (``{"kind": "traction",
+        "count": 10, "seed": 3}`` for the random network), a list of thin-ice segments
+        ``(a, b, height)``, or a numpy array of nodal values (m): (n,) in the order of
+        :attr:`Result.nodes` (row by row from the lower-left corner, x fastest) or
+        (ny + 1, nx + 1); it becomes a ``grid`` thickness on exactly the mesh's nodes. ``loads``: a list of ``[[loads]]`` dicts (``{"kind": "traction",
         "patch": "left", "traction": [-1.0, 0.0]}``); without them the paper's conditions
         apply (right edge clamped, left edge loaded). ``contacts``: an (n, 7) array of a
         discrete-element model's rows ``other_id, Fx, Fy, px, py, torque, overlap``, each a
@@ -267,7 +313,13 @@ class Floe:
         """
         config = {"floe": {"shape": "rectangle", "width": width, "height": height},
                   "mesh": {"kind": "structured", "nx": nx, "ny": ny}}
-        return cls._made(config, thickness, loads, support, sections, contacts, contact_width)
+        files = None
+        if _is_nodal(thickness):
+            files = tempfile.TemporaryDirectory(prefix="floecrack-floe-")
+            config["thickness"] = _nodal_grid(thickness, width, height, nx, ny, files.name)
+            thickness = None
+        return cls._made(config, thickness, loads, support, sections, contacts, contact_width,
+                         files)
 
     @classmethod
     def from_polygon(cls, geometry, cell_size=None, fine_cell_size=None, *, patches=None,

@@ -373,3 +373,21 @@ def test_a_mesh_beyond_memory_is_refused_not_a_crash():
     floe = floecrack.Floe.rectangle(1000, 1000, 20_000, 20_000)
     with pytest.raises(ValueError, match="run: a mesh of about 400040001 nodes needs about"):
         floe.run()
+
+
+def test_nodal_thickness_array_on_the_rectangle():
+    nx, ny = 20, 20
+    x = np.linspace(0.0, 1000.0, nx + 1)
+    h = np.tile(1.0 - 0.5 * np.exp(-((x - 500.0) / 60.0) ** 2), ny + 1)
+    floe = floecrack.Floe.rectangle(1000, 1000, nx, ny, thickness=h)
+    result = floe.ramp(progress=False)
+    np.testing.assert_allclose(result.h, h, rtol=1e-12)
+    same = floecrack.Floe.rectangle(1000, 1000, nx, ny, thickness=h.reshape(ny + 1, nx + 1))
+    assert same.ramp(progress=False).critical_load == result.critical_load
+    # Thinner ice in the middle breaks below the uniform floe's 75 kN/m.
+    assert result.critical_load < 75e3
+    with pytest.raises(ValueError, match="440 nodal values for the 441 nodes"):
+        floecrack.Floe.rectangle(1000, 1000, nx, ny, thickness=h[:-1])
+    with pytest.raises(TypeError, match="nodal values are taken by Floe.rectangle"):
+        floecrack.Floe.from_polygon({"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [0, 1]]]},
+                                    thickness=h)
