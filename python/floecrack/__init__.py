@@ -705,10 +705,11 @@ class Crack(_Feature):
 class Result:
     """A finished run: the fields as numpy arrays, the summary, the pieces and cracks.
 
-    Arrays (made once, owned by numpy without a copy of the solver's output): ``u`` (n, 2)
-    displacements (m), ``s`` (n,) the phase field (1 intact, 0 broken), ``h`` (n,) the
-    thickness (m), ``stress`` (m, 3) the degraded membrane stress per triangle (xx, yy, xy;
-    N/m), ``nodes`` (n, 2) float64 (m) and ``triangles`` (m, 3) int64.
+    Arrays: ``u`` (n, 2) displacements (m), ``s`` (n,) the phase field (1 intact, 0
+    broken), ``h`` (n,) the thickness (m) and ``nodes`` (n, 2) float64 (m) are read-only
+    views of the run's own arrays (no copy; ``.copy()`` one to change it); ``stress``
+    (m, 3) the degraded membrane stress per triangle (xx, yy, xy; N/m) and ``triangles``
+    (m, 3) int64 are computed once.
     """
 
     def __init__(self, run):

@@ -481,21 +481,43 @@ fn matrix<'py, T: numpy::Element>(
     PyArray1::from_vec(py, values).reshape([rows, columns])
 }
 
+/// A read-only numpy array of `columns` columns (1: a vector) over `values`, which the run
+/// `owner` holds: no copy, the run kept alive as the array's base.
+fn borrowed<'py>(
+    owner: &Bound<'py, Run>,
+    values: &[f64],
+    columns: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let view = numpy::ndarray::ArrayView1::from(values);
+    // SAFETY: `values` is owned by the frozen `Run` (no method mutates it) that `owner` is,
+    // and the array holds a reference to `owner` as its base, so the memory outlives the
+    // array; the array is made read-only before Python sees it, so nothing writes to it.
+    let array = unsafe { PyArray1::borrow_from_array(&view, owner.clone().into_any()) };
+    let kwargs = PyDict::new(owner.py());
+    kwargs.set_item("write", false)?;
+    array.call_method("setflags", (), Some(&kwargs))?;
+    if columns == 1 {
+        Ok(array.into_any())
+    } else {
+        Ok(array.reshape([values.len() / columns, columns])?.into_any())
+    }
+}
+
 #[pymethods]
 impl Run {
-    /// Displacements (n, 2), m.
-    fn displacement<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        matrix(py, self.floe.solver().displacement().to_vec(), 2)
+    /// Displacements (n, 2), m: a read-only view of the solver's own array.
+    fn displacement<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        borrowed(slf, slf.get().floe.solver().displacement(), 2)
     }
 
-    /// The phase field per node (n,).
-    fn phase_field<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.floe.solver().phase_field())
+    /// The phase field per node (n,): a read-only view of the solver's own array.
+    fn phase_field<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        borrowed(slf, slf.get().floe.solver().phase_field(), 1)
     }
 
-    /// The thickness per node (n,), m.
-    fn thickness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.floe.solver().elements().nodal_thickness)
+    /// The thickness per node (n,), m: a read-only view of the solver's own array.
+    fn thickness<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        borrowed(slf, &slf.get().floe.solver().elements().nodal_thickness, 1)
     }
 
     /// The degraded membrane stress per triangle (m, 3): xx, yy, xy, N/m.
@@ -505,10 +527,13 @@ impl Run {
         matrix(py, fields.stress.into_iter().flatten().collect(), 3)
     }
 
-    /// Node coordinates (n, 2), m.
-    fn nodes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let nodes = self.floe.solver().mesh().nodes();
-        matrix(py, nodes.iter().flatten().copied().collect(), 2)
+    /// Node coordinates (n, 2), m: a read-only view of the mesh's own array.
+    fn nodes<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        borrowed(
+            slf,
+            slf.get().floe.solver().mesh().nodes().as_flattened(),
+            2,
+        )
     }
 
     /// Triangles (m, 3) as node indices, counter-clockwise.

@@ -61,8 +61,15 @@ def test_arrays_shapes_and_dtypes(coarse):
     assert coarse.nodes.min(axis=0).tolist() == [0.0, 0.0]
     assert coarse.nodes.max(axis=0).tolist() == [1000.0, 1000.0]
     assert np.all(coarse.h == 1.0)
-    # The same array each time: made once.
+    # The same array each time: made once. The nodal fields are views of the run's own
+    # memory (no copy), read-only so that the run's state cannot be changed through them.
     assert coarse.u is coarse.u
+    for name in ["u", "s", "h", "nodes"]:
+        a = getattr(coarse, name)
+        assert not a.flags["WRITEABLE"] and not a.flags["OWNDATA"], name
+        with pytest.raises(ValueError):
+            a[0] = 0.0
+    assert coarse.stress.flags["OWNDATA"] or coarse.stress.base is not None
 
 
 def test_rectangle_critical_load_and_summary(coarse, tmp_path):
@@ -391,3 +398,15 @@ def test_nodal_thickness_array_on_the_rectangle():
     with pytest.raises(TypeError, match="nodal values are taken by Floe.rectangle"):
         floecrack.Floe.from_polygon({"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [0, 1]]]},
                                     thickness=h)
+
+
+def test_views_keep_their_run_alive():
+    import gc
+
+    u = floecrack.Floe.rectangle(1000, 1000, 10, 10).run("tension", progress=False).u
+    gc.collect()
+    junk = [np.ones(1000) for _ in range(100)]  # reuse freed memory, if any were freed
+    # Tension pulls the left edge by D = 5 mm along −x (eq. 11); the right edge is clamped.
+    assert u[0, 0] == pytest.approx(-5e-3)
+    assert u[10, 0] == 0.0
+    del junk
