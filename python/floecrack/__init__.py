@@ -6,6 +6,8 @@ reference), :meth:`Floe.run` solves it with the GIL released and returns a :clas
 whose fields are numpy arrays and whose pieces and cracks are geometries
 (``shapely.geometry.shape(piece)`` works).
 
+Also :func:`split` (``floecrack split``) and :func:`ensemble` (``floecrack ensemble``).
+
 Example::
 
     import floecrack
@@ -275,8 +277,9 @@ class Floe:
     default. The configuration is validated when the floe is made: a bad key raises
     ``ValueError`` with the command line's message.
 
-    Make one with :meth:`rectangle`, :meth:`from_polygon` or ``Floe(config_dict)``; solve it
-    with :meth:`run` or :meth:`ramp`.
+    Make one with :meth:`rectangle`, :meth:`from_polygon`, :meth:`from_mesh`,
+    :meth:`from_gmsh` or ``Floe(config_dict)``; solve it with :meth:`run` or :meth:`ramp`
+    (or many random ones with :func:`floecrack.ensemble`).
     """
 
     def __init__(self, config=None, **sections):
