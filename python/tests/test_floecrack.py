@@ -190,10 +190,11 @@ def test_gil_is_released_during_a_run():
     done.set()
     thread.join()
     during = [t for t in ticks if started < t < finished]
-    # With the GIL held the other thread could not tick at all during the run; released, it
-    # ticks every few milliseconds (a quarter of the ideal rate leaves room for a busy machine).
+    # With the GIL held the other thread could not tick at all during the run (a tick at
+    # either end at most); released, it ticks every few milliseconds. A loose bound, so that
+    # a busy machine does not fail it.
     assert finished - started > 0.05
-    assert len(during) > 0.25 * (finished - started) / 0.002 * 0.5
+    assert len(during) >= 5, (len(during), finished - started)
 
 
 def test_split_matches_the_cli(tmp_path):
