@@ -278,7 +278,7 @@ class Floe:
     ``ValueError`` with the command line's message.
 
     Make one with :meth:`rectangle`, :meth:`from_polygon`, :meth:`from_mesh`,
-    :meth:`from_gmsh` or ``Floe(config_dict)``; solve it with :meth:`run` or :meth:`ramp`
+    :meth:`from_gmsh`, :meth:`from_toml` or ``Floe(config_dict)``; solve it with :meth:`run` or :meth:`ramp`
     (or many random ones with :func:`floecrack.ensemble`).
     """
 
@@ -351,6 +351,14 @@ class Floe:
         mesh = {"kind": "delaunay", "cell_size": cell_size, "fine_cell_size": fine_cell_size}
         return cls._made({"floe": floe, "mesh": mesh}, thickness, loads, support, sections,
                          contacts, contact_width)
+
+    @classmethod
+    def from_toml(cls, path, **sections):
+        """The floe of a TOML configuration file, as ``floecrack run FILE`` reads it (files
+        it names are found relative to it; errors name its line and the key), updated by the
+        ``sections`` given as keywords. The floe holds the resolved configuration."""
+        resolved = json.loads(_native.resolve_file(os.fspath(path)))
+        return cls(resolved, **sections)
 
     @classmethod
     def from_gmsh(cls, path, *, thickness=None, loads=None, contacts=None, contact_width=None,

@@ -265,6 +265,14 @@ fn resolve(config: Option<&Bound<'_, PyDict>>) -> PyResult<String> {
     serde_json::to_string(&config).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
+/// Reads, resolves and validates a TOML configuration file as `floecrack run FILE` does;
+/// returns the resolved configuration as JSON. Errors name the file's line and the key.
+#[pyfunction]
+fn resolve_file(path: PathBuf) -> PyResult<String> {
+    let config = Config::load(Some(&path), &[]).map_err(config_error)?;
+    serde_json::to_string(&config).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
 /// Runs the floe of a configuration dict (the TOML file's sections) with the GIL released;
 /// `progress(index, step_json)` is called after every load step.
 #[pyfunction]
@@ -597,6 +605,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", floecrack::VERSION)?;
     m.add("NumericalError", m.py().get_type::<NumericalError>())?;
     m.add_function(wrap_pyfunction!(resolve, m)?)?;
+    m.add_function(wrap_pyfunction!(resolve_file, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(split, m)?)?;
     m.add_function(wrap_pyfunction!(run_ensemble, m)?)?;

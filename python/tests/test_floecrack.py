@@ -411,3 +411,17 @@ def test_views_keep_their_run_alive():
     assert u[0, 0] == pytest.approx(-5e-3)
     assert u[10, 0] == 0.0
     del junk
+
+
+def test_from_toml_reads_the_examples_as_the_cli_does(tmp_path):
+    floe = floecrack.Floe.from_toml(REPO / "examples" / "polygon-hole.toml")
+    assert floe.resolved()["floe"]["shape"] == "polygon"
+    assert floe.resolved() == floecrack.Floe(floe.resolved()).resolved()
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[mesh]\nnx = 0\n")
+    with pytest.raises(ValueError) as e:
+        floecrack.Floe.from_toml(bad)
+    assert str(e.value) == f"{bad} line 2: `mesh.nx`: must be at least 1, got 0"
+    if cli() is not None:
+        status, _, err = cli_run(tmp_path, "run", str(bad), "--out", "cli")
+        assert status == 2 and str(e.value) in err
