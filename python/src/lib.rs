@@ -212,6 +212,7 @@ fn run_config(
     py: Python<'_>,
     config: Config,
     parent: Option<serde_json::Value>,
+    split: bool,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Run> {
     let (floe, report) = py.detach(move || -> PyResult<(Floe, RunReport)> {
@@ -253,6 +254,7 @@ fn run_config(
         floe,
         report,
         parent,
+        split,
     })
 }
 
@@ -284,7 +286,7 @@ fn run(
 ) -> PyResult<Run> {
     let config = load_config(config, &[])?;
     check_memory(experiment::estimated_nodes(&config), 1, "run")?;
-    run_config(py, config, None, progress)
+    run_config(py, config, None, false, progress)
 }
 
 /// `floecrack split`: the floe of a GeoJSON file under the contact forces of a CSV file,
@@ -313,7 +315,7 @@ fn split(
         }
     }
     check_memory(experiment::estimated_nodes(&config), 1, "split")?;
-    run_config(py, config, parent, progress)
+    run_config(py, config, parent, true, progress)
 }
 
 /// The JSON of an ensemble's progress event, for the Python callback.
@@ -477,6 +479,9 @@ struct Run {
     report: RunReport,
     /// The id of a split floe's feature: each piece's `parent`.
     parent: Option<serde_json::Value>,
+    /// Whether it is a split (`fragments.geojson` then always holds the pieces, whole floe
+    /// included, as `floecrack split` writes it).
+    split: bool,
 }
 
 /// A (rows, columns) array owning `values` (no copy).
@@ -575,13 +580,12 @@ impl Run {
 
     /// Writes the command line's files into `dir` (created when missing), the GIL released.
     fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
-        let split = self.parent.is_some() || !self.floe.config().loads.is_empty();
         py.detach(|| -> Result<(), String> {
             output::prepare_dir(&dir).map_err(|e| e.to_string())?;
             record::clear_run_files(&dir).map_err(|e| e.to_string())?;
             record::write_outputs(&self.floe, &self.report, &dir, true)
                 .map_err(|e| e.to_string())?;
-            if split && self.parent.is_some() {
+            if self.split {
                 // As `floecrack split`: the pieces, whole floe included, each with its parent.
                 let pieces = self.floe.fragments();
                 let mut text = serde_json::to_string_pretty(&fragments::geojson(
