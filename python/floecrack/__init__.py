@@ -1,0 +1,842 @@
+"""floecrack: phase-field brittle fracture of sea-ice floes, from Python.
+
+A thin layer over the floecrack Rust crate: a :class:`Floe` is a configuration (the same
+sections and keys as the TOML file of ``floecrack run``, see the main README's configuration
+reference), :meth:`Floe.run` solves it with the GIL released and returns a :class:`Result`
+whose fields are numpy arrays and whose pieces and cracks are geometries
+(``shapely.geometry.shape(piece)`` works).
+
+Also :func:`split` (``floecrack split``) and :func:`ensemble` (``floecrack ensemble``).
+
+Example::
+
+    import floecrack
+    floe = floecrack.Floe.rectangle(1000, 1000, 20, 20)
+    result = floe.ramp(start=5e3, step=5e3)
+    print(result.critical_load, "N/m", len(result.pieces), "pieces")
+
+Bad input raises ``ValueError`` (or ``TypeError``) with the command line's message, naming
+the key; a failure of the solver raises :class:`NumericalError`.
+"""
+
+import copy
+import json
+import math
+import os
+import tempfile
+
+from . import _native
+from ._native import NumericalError
+
+__version__ = _native.__version__
+
+__all__ = [
+    "Crack",
+    "EnsembleResult",
+    "Floe",
+    "NumericalError",
+    "Piece",
+    "Result",
+    "ensemble",
+    "split",
+    "__version__",
+]
+
+
+def _merge(base, extra):
+    """Merges the nested dict ``extra`` into ``base`` (in place) and returns ``base``."""
+    for key, value in extra.items():
+        if isinstance(value, dict) and isinstance(base.get(key), dict):
+            _merge(base[key], value)
+        else:
+            base[key] = copy.deepcopy(value)
+    return base
+
+
+def _geometry(geometry, argument="geometry"):
+    """The GeoJSON Polygon dict of ``geometry``: an object with ``__geo_interface__`` (a
+    shapely Polygon) or a GeoJSON Polygon, Feature or FeatureCollection with one polygon."""
+    if hasattr(geometry, "__geo_interface__"):
+        geometry = geometry.__geo_interface__
+    if not isinstance(geometry, dict):
+        raise TypeError(
+            f"`{argument}`: expected a GeoJSON dict or an object with __geo_interface__ "
+            f"(a shapely Polygon), got {type(geometry).__name__}"
+        )
+    kind = geometry.get("type")
+    if kind == "FeatureCollection":
+        features = geometry.get("features") or []
+        if len(features) != 1:
+            raise ValueError(
+                f"`{argument}`: a FeatureCollection must hold exactly one feature, "
+                f"it holds {len(features)}"
+            )
+        return _geometry(features[0], argument)
+    if kind == "Feature":
+        return _geometry(geometry.get("geometry"), argument)
+    if kind != "Polygon":
+        raise ValueError(f"`{argument}`: expected a Polygon, got a {kind!r} geometry")
+    return geometry
+
+
+def _ring(points):
+    """A GeoJSON ring as a list of [x, y] without the repeated closing vertex."""
+    ring = [[float(p[0]), float(p[1])] for p in points]
+    if len(ring) > 1 and ring[0] == ring[-1]:
+        ring.pop()
+    return ring
+
+
+def _is_nodal(thickness):
+    """Whether a ``thickness`` argument is an array of nodal values (not a list of segments)."""
+    if hasattr(thickness, "shape") and hasattr(thickness, "tolist"):
+        return True
+    return (isinstance(thickness, (list, tuple)) and len(thickness) > 0
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in thickness))
+
+
+def _nodal_grid(values, width, height, nx, ny, folder):
+    """The ``[thickness]`` section of nodal values on the structured rectangle: a ``grid``
+    CSV file in ``folder`` with one ``x, y, h`` row per node, at the mesh's own coordinates
+    (so that the bilinear grid gives back the values at the nodes)."""
+    if hasattr(values, "tolist"):
+        values = values.tolist()
+    flat = values
+    if values and isinstance(values[0], list):
+        if len(values) != ny + 1 or any(len(row) != nx + 1 for row in values):
+            raise ValueError(f"`thickness`: a 2D array of nodal values must be "
+                             f"({ny + 1}, {nx + 1}), (ny + 1, nx + 1)")
+        flat = [v for row in values for v in row]
+    try:
+        flat = [float(v) for v in flat]
+    except (TypeError, ValueError):
+        raise TypeError("`thickness`: nodal values must be numbers") from None
+    if len(flat) != (nx + 1) * (ny + 1):
+        raise ValueError(f"`thickness`: {len(flat)} nodal values for the "
+                         f"{(nx + 1) * (ny + 1)} nodes of the {nx} × {ny} mesh")
+    for k, h in enumerate(flat):
+        if not math.isfinite(h) or h <= 0.0:
+            raise ValueError(f"`thickness`: node {k} has thickness {h!r}, not a positive number")
+    path = os.path.join(folder, "thickness.csv")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("x,y,h\n")
+        for j in range(ny + 1):
+            for i in range(nx + 1):
+                x = width * float(i) / float(nx)
+                y = height * float(j) / float(ny)
+                f.write(f"{x!r},{y!r},{flat[j * (nx + 1) + i]!r}\n")
+    return {"kind": "grid", "file": path}
+
+
+def _thickness(thickness):
+    """The ``[thickness]`` section of a ``thickness`` argument."""
+    if thickness is None:
+        return None
+    if _is_nodal(thickness):
+        raise TypeError("`thickness`: nodal values are taken by Floe.rectangle; on other "
+                        "meshes give a `grid` thickness file ({\"kind\": \"grid\", \"file\": ...})")
+    if isinstance(thickness, bool):
+        raise TypeError("`thickness`: expected a number, a dict or a list of segments")
+    if isinstance(thickness, (int, float)):
+        return {"kind": "uniform", "value": float(thickness)}
+    if isinstance(thickness, dict):
+        return copy.deepcopy(thickness)
+    if isinstance(thickness, (list, tuple)):
+        segments = []
+        for k, s in enumerate(thickness):
+            if isinstance(s, dict):
+                segments.append(dict(s))
+            elif isinstance(s, (list, tuple)) and len(s) == 3:
+                segments.append({"a": list(s[0]), "b": list(s[1]), "height": s[2]})
+            else:
+                raise TypeError(
+                    f"`thickness[{k}]`: a segment is a dict with a, b and height, "
+                    f"or a tuple (a, b, height)"
+                )
+        return {"kind": "segments", "segments": segments}
+    raise TypeError(
+        f"`thickness`: expected a number, a dict or a list of segments, "
+        f"got {type(thickness).__name__}"
+    )
+
+
+def _ramp_steps(config):
+    """The number of load steps a resolved configuration runs, when known in advance."""
+    loading = config.get("loading", {})
+    kind = loading.get("kind")
+    if kind != "traction-ramp":
+        return 1
+    if loading.get("search") != "ramp":
+        return None
+    start, step, top = loading.get("start"), loading.get("step"), loading.get("max")
+    try:
+        return int(math.floor((top - start) / step + 1e-9)) + 1
+    except (TypeError, ZeroDivisionError, ValueError):
+        return None
+
+
+def _progress(progress, config):
+    """The native step callback for ``progress`` and a function that ends the display.
+
+    ``None`` or ``True``: a tqdm bar when tqdm is installed (nothing otherwise); ``False``:
+    nothing; a callable: called as ``progress(index, step)`` after every load step, with
+    ``step`` the dict of that step in ``summary.json``."""
+    if progress is False:
+        return None, lambda: None
+    if callable(progress):
+        return (lambda index, text: progress(index, json.loads(text))), lambda: None
+    if progress is not None and progress is not True:
+        raise TypeError("`progress`: expected None, True, False or a callable")
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None, lambda: None
+    total = _ramp_steps(json.loads(_native.resolve(config)))
+    bar = tqdm(total=total, unit="step", desc="floecrack", leave=False)
+
+    def update(index, text):
+        step = json.loads(text)
+        if step.get("load") is not None:
+            bar.set_postfix(load=f"{step['load']:.4g}", refresh=False)
+        bar.update(1)
+
+    return update, bar.close
+
+
+def _run_with_progress(progress, config, start):
+    """Calls ``start(callback)`` with the step callback of ``progress`` (see
+    :func:`_progress`), closing the display however the run ends."""
+    callback, close = _progress(progress, config)
+    try:
+        return start(callback)
+    finally:
+        close()
+
+
+def _write_msh(path, nodes, triangles, patches):
+    """Writes a Gmsh MSH 4.1 ASCII file of a triangulation: ``nodes`` (n, 2), ``triangles``
+    (m, 3) 0-based, ``patches`` {name: (k, 2) boundary edges}, each a 1D physical group."""
+    names = list(patches)
+    lo = [min(p[i] for p in nodes) for i in range(2)]
+    hi = [max(p[i] for p in nodes) for i in range(2)]
+    box = f"{lo[0]!r} {lo[1]!r} 0 {hi[0]!r} {hi[1]!r} 0"
+    out = ["$MeshFormat", "4.1 0 8", "$EndMeshFormat", "$PhysicalNames", str(len(names) + 1)]
+    out += [f'1 {k + 1} "{name}"' for k, name in enumerate(names)]
+    out += [f'2 {len(names) + 1} "floe"', "$EndPhysicalNames", "$Entities",
+            f"0 {len(names)} 1 0"]
+    out += [f"{k + 1} {box} 1 {k + 1} 0" for k in range(len(names))]
+    out += [f"1 {box} 1 {len(names) + 1} 0", "$EndEntities", "$Nodes",
+            f"1 {len(nodes)} 1 {len(nodes)}", f"2 1 0 {len(nodes)}"]
+    out += [str(k + 1) for k in range(len(nodes))]
+    out += [f"{x!r} {y!r} 0" for x, y in nodes]
+    edges = sum(len(patches[name]) for name in names)
+    total = edges + len(triangles)
+    out += ["$EndNodes", "$Elements", f"{len(names) + 1} {total} 1 {total}"]
+    tag = 1
+    for k, name in enumerate(names):
+        out.append(f"1 {k + 1} 1 {len(patches[name])}")
+        for a, b in patches[name]:
+            out.append(f"{tag} {a + 1} {b + 1}")
+            tag += 1
+    out.append(f"2 1 2 {len(triangles)}")
+    for a, b, c in triangles:
+        out.append(f"{tag} {a + 1} {b + 1} {c + 1}")
+        tag += 1
+    out.append("$EndElements")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("\n".join(out) + "\n")
+
+
+def _index_rows(array, columns, argument):
+    """The rows of an integer array of ``columns`` columns as lists of Python ints."""
+    if hasattr(array, "tolist"):
+        array = array.tolist()
+    try:
+        rows = [list(row) for row in array]
+    except TypeError:
+        raise TypeError(f"`{argument}`: expected an (k, {columns}) array of integers") from None
+    for k, row in enumerate(rows):
+        if len(row) != columns:
+            raise ValueError(f"`{argument}`: row {k} has {len(row)} columns, expected {columns}")
+        for v in row:
+            if isinstance(v, bool) or not isinstance(v, int) and not (
+                    isinstance(v, float) and v.is_integer()):
+                raise TypeError(f"`{argument}`: row {k} holds {v!r}, not an index")
+        rows[k] = [int(v) for v in row]
+        if any(v < 0 for v in rows[k]):
+            raise ValueError(f"`{argument}`: row {k} holds a negative index")
+    return rows
+
+
+class Floe:
+    """A floe, its thickness, its loads and supports: one configuration of floecrack.
+
+    A ``Floe`` holds a configuration dict with the sections and keys of the TOML file of
+    ``floecrack run`` (``floe``, ``mesh``, ``material``, ``thickness``, ``boundary``,
+    ``loading``, ``solver``, ``fracture``, ``loads``); every key has the command line's
+    default. The configuration is validated when the floe is made: a bad key raises
+    ``ValueError`` with the command line's message.
+
+    Make one with :meth:`rectangle`, :meth:`from_polygon`, :meth:`from_mesh`,
+    :meth:`from_gmsh`, :meth:`from_toml` or ``Floe(config_dict)``; solve it with :meth:`run` or :meth:`ramp`
+    (or many random ones with :func:`floecrack.ensemble`).
+    """
+
+    def __init__(self, config=None, **sections):
+        """A floe of a configuration dict (the TOML file's sections), updated by the
+        ``sections`` given as keywords (``Floe(config, mesh={"nx": 50})``)."""
+        if config is not None and not isinstance(config, dict):
+            raise TypeError(
+                f"`config`: expected a dict of configuration sections, got {type(config).__name__}"
+            )
+        if isinstance(sections.get("loading"), str):
+            sections["loading"] = {"kind": sections["loading"]}
+        self._config = _merge(copy.deepcopy(config or {}), sections)
+        self._files = None
+        _native.resolve(self._config)
+
+    @classmethod
+    def rectangle(cls, width=1000.0, height=1000.0, nx=200, ny=200, *, thickness=None,
+                  loads=None, contacts=None, contact_width=None, support=None, **sections):
+        """The paper's rectangle [0, width] × [0, height] (m) on the structured mesh of
+        ``nx`` × ``ny`` squares, each split in two triangles.
+
+        ``thickness``: a number (uniform ice, m), a ``[thickness]`` dict (``{"kind": "dfn",
+        "count": 10, "seed": 3}`` for the random network), a list of thin-ice segments
+        ``(a, b, height)``, or a numpy array of nodal values (m): (n,) in the order of
+        :attr:`Result.nodes` (row by row from the lower-left corner, x fastest) or
+        (ny + 1, nx + 1); it becomes a ``grid`` thickness on exactly the mesh's nodes. ``loads``: a list of ``[[loads]]`` dicts (``{"kind": "traction",
+        "patch": "left", "traction": [-1.0, 0.0]}``); without them the paper's conditions
+        apply (right edge clamped, left edge loaded). ``contacts``: an (n, 7) array of a
+        discrete-element model's rows ``other_id, Fx, Fy, px, py, torque, overlap``, each a
+        force (N) at (px, py) spread over ``contact_width`` m of boundary (a ``contacts``
+        load; a ``loads`` entry may also hold a ``contacts`` array). ``support="free"``:
+        nothing holds the floe (inertia relief). Other sections as keywords
+        (``material={"toughness": 20}``).
+        """
+        config = {"floe": {"shape": "rectangle", "width": width, "height": height},
+                  "mesh": {"kind": "structured", "nx": nx, "ny": ny}}
+        files = None
+        if _is_nodal(thickness):
+            files = tempfile.TemporaryDirectory(prefix="floecrack-floe-")
+            config["thickness"] = _nodal_grid(thickness, width, height, nx, ny, files.name)
+            thickness = None
+        return cls._made(config, thickness, loads, support, sections, contacts, contact_width,
+                         files)
+
+    @classmethod
+    def from_polygon(cls, geometry, cell_size=None, fine_cell_size=None, *, patches=None,
+                     thickness=None, loads=None, contacts=None, contact_width=None,
+                     support=None, **sections):
+        """A polygon floe, meshed by the graded constrained Delaunay mesher.
+
+        ``geometry``: a shapely Polygon (anything with ``__geo_interface__``) or a GeoJSON
+        Polygon, Feature or FeatureCollection dict, coordinates in m, holes allowed.
+        ``cell_size``: the largest cell (m) away from thin ice and loads; ``fine_cell_size``:
+        the largest cell along thin ice and loaded patches. ``patches``: named groups of
+        outline edges, ``{"left": [3], "right": [1]}`` (edge k joins vertex k and k + 1; the
+        boundary also has ``edge-k`` patches). Without ``loads`` the paper's conditions apply
+        on the patches ``left`` and ``right``, which the polygon must then name. The other
+        arguments are those of :meth:`rectangle`.
+        """
+        polygon = _geometry(geometry)
+        rings = polygon.get("coordinates") or []
+        if not rings:
+            raise ValueError("`geometry`: the polygon has no outline")
+        floe = {"shape": "polygon", "outline": _ring(rings[0]),
+                "holes": [_ring(r) for r in rings[1:]]}
+        if patches:
+            floe["patches"] = [{"name": str(name), "edges": [int(e) for e in edges]}
+                               for name, edges in patches.items()]
+        mesh = {"kind": "delaunay", "cell_size": cell_size, "fine_cell_size": fine_cell_size}
+        return cls._made({"floe": floe, "mesh": mesh}, thickness, loads, support, sections,
+                         contacts, contact_width)
+
+    @classmethod
+    def from_toml(cls, path, **sections):
+        """The floe of a TOML configuration file, as ``floecrack run FILE`` reads it (files
+        it names are found relative to it; errors name its line and the key), updated by the
+        ``sections`` given as keywords. The floe holds the resolved configuration."""
+        resolved = json.loads(_native.resolve_file(os.fspath(path)))
+        return cls(resolved, **sections)
+
+    @classmethod
+    def from_gmsh(cls, path, *, thickness=None, loads=None, contacts=None, contact_width=None,
+                  support=None, **sections):
+        """A floe of a Gmsh MSH 4.1 file (ASCII or binary): its 3-node triangles, and its 1D
+        physical groups as boundary patches named by ``$PhysicalNames``. Without ``loads``
+        the paper's conditions apply on the patches ``left`` and ``right``. The other
+        arguments are those of :meth:`rectangle`."""
+        config = {"mesh": {"kind": "gmsh", "file": os.path.abspath(os.fspath(path))}}
+        return cls._made(config, thickness, loads, support, sections, contacts, contact_width,
+                         sections.pop("_files", None))
+
+    @classmethod
+    def from_mesh(cls, nodes, triangles, patches=None, *, thickness=None, loads=None,
+                  contacts=None, contact_width=None, support=None, **sections):
+        """A floe of any triangulation: ``nodes`` an (n, 2) array (m), ``triangles`` an
+        (m, 3) array of 0-based node indices (either orientation), ``patches`` a dict
+        ``{name: (k, 2) array of boundary edges}`` (node index pairs) naming parts of the
+        boundary. The mesh is checked as the command line checks a Gmsh file (indices in
+        range, no degenerate or duplicate triangles, patch edges on the boundary). The other
+        arguments are those of :meth:`rectangle`."""
+        if hasattr(nodes, "tolist"):
+            nodes = nodes.tolist()
+        try:
+            points = [(float(p[0]), float(p[1])) for p in nodes]
+            if any(len(p) != 2 for p in nodes):
+                raise ValueError
+        except (TypeError, ValueError, IndexError):
+            raise TypeError("`nodes`: expected an (n, 2) array of coordinates") from None
+        if not points:
+            raise ValueError("`nodes`: the mesh has no nodes")
+        if not all(math.isfinite(v) for p in points for v in p):
+            raise ValueError("`nodes`: a coordinate is not a finite number")
+        cells = _index_rows(triangles, 3, "triangles")
+        edges = {str(name): _index_rows(e, 2, f"patches[{name!r}]")
+                 for name, e in (patches or {}).items()}
+        for name in edges:
+            if not name or any(c in name for c in '"\n'):
+                raise ValueError(f"`patches`: {name!r} is not a patch name")
+        for argument, rows in [("triangles", cells)] + [
+                (f"patches[{n!r}]", e) for n, e in edges.items()]:
+            for k, row in enumerate(rows):
+                if any(v >= len(points) for v in row):
+                    raise ValueError(
+                        f"`{argument}`: row {k} refers to a node beyond the {len(points)} nodes")
+        files = tempfile.TemporaryDirectory(prefix="floecrack-mesh-")
+        path = os.path.join(files.name, "mesh.msh")
+        _write_msh(path, points, cells, edges)
+        return cls.from_gmsh(path, thickness=thickness, loads=loads, contacts=contacts,
+                             contact_width=contact_width, support=support, _files=files,
+                             **sections)
+
+    @classmethod
+    def _made(cls, config, thickness, loads, support, sections, contacts=None, width=None,
+              files=None):
+        """A floe of ``config`` with the common arguments of the constructors: ``contacts``
+        (an (n, 7) array) becomes a ``contacts`` load, as does every entry of ``loads`` that
+        holds a ``contacts`` array instead of a ``file``; their tables are written into a
+        folder the floe keeps for its lifetime."""
+        if thickness is not None:
+            config["thickness"] = _thickness(thickness)
+        entries = [dict(load) for load in (loads or [])]
+        if contacts is not None:
+            entries.append({"kind": "contacts", "contacts": contacts, "width": width})
+        for k, load in enumerate(entries):
+            if "contacts" not in load:
+                continue
+            rows = _contact_rows(load.pop("contacts"), f"loads[{k}].contacts")
+            if files is None:
+                files = tempfile.TemporaryDirectory(prefix="floecrack-floe-")
+            path = os.path.join(files.name, f"contacts-{k}.csv")
+            _write_contacts(path, rows)
+            load["kind"] = "contacts"
+            load["file"] = path
+        if loads is not None or contacts is not None:
+            config["loads"] = entries
+        if support is not None:
+            config["boundary"] = {"support": support}
+        floe = cls(config, **sections)
+        floe._files = files
+        return floe
+
+    @property
+    def config(self):
+        """The configuration dict as given (a copy; keys left out take their defaults)."""
+        return copy.deepcopy(self._config)
+
+    def resolved(self):
+        """The resolved configuration: every key with the value a run will use (as the
+        run's ``config.toml``), as a dict."""
+        return json.loads(_native.resolve(self._config))
+
+    def run(self, loading=None, *, progress=None, **sections):
+        """Solves the floe and returns its :class:`Result`.
+
+        ``loading``: the ``[loading]`` section (``{"kind": "tension"}``, ``{"kind":
+        "traction-ramp", "step": 1e3}``) or just its kind as a string; other sections as
+        keywords update the floe's for this run only. ``progress``: by default a tqdm bar of
+        the load steps when tqdm is installed (nothing is printed otherwise), ``False`` for
+        none, or a callable ``progress(index, step)`` called after every load step with the
+        step's dict of ``summary.json``.
+
+        The GIL is released while it computes, so other Python threads run. Ctrl-C stops the
+        run at the end of the current load step and raises ``KeyboardInterrupt`` (a run
+        writes no files, so nothing is left half-written); so does an exception raised by
+        ``progress``. Raises ``ValueError`` for bad input and :class:`NumericalError` when
+        the solver fails.
+        """
+        if isinstance(loading, str):
+            loading = {"kind": loading}
+        extra = dict(sections)
+        if loading is not None:
+            extra["loading"] = loading
+        config = _merge(copy.deepcopy(self._config), extra)
+        return _run_with_progress(progress, config,
+                                  lambda callback: Result(_native.run(config, callback)))
+
+    def ramp(self, start=None, step=None, max=None, search=None, *, progress=None,
+             **sections):
+        """Raises the load until the floe breaks (``loading.kind = "traction-ramp"``): from
+        ``start`` by ``step`` up to ``max`` (N/m, or load factors with ``loads``),
+        ``search="bisect"`` to bisect over the ramp's loads. Returns the :class:`Result`,
+        whose :attr:`Result.critical_load` is the first load at which the floe broke.
+        ``progress`` and the other keywords are those of :meth:`run`."""
+        loading = {"kind": "traction-ramp", "start": start, "step": step, "max": max,
+                   "search": search}
+        return self.run(loading={k: v for k, v in loading.items() if v is not None},
+                        progress=progress, **sections)
+
+    def __repr__(self):
+        return f"floecrack.Floe({self._config!r})"
+
+
+def split(polygon, contacts, *, width=None, ramp=False, thickness=None, config=None,
+          progress=None):
+    """``floecrack split``: does this floe break under these contact forces, and into which
+    pieces?
+
+    ``polygon``: the floe (a shapely Polygon, a GeoJSON Polygon, Feature or FeatureCollection;
+    a Feature's ``thickness`` property sets the intact thickness and its ``id`` becomes each
+    piece's ``parent``). ``contacts``: an (n, 7) array of the discrete-element model's rows
+    ``other_id, Fx, Fy, px, py, torque, overlap``. ``width``: the boundary length (m) each
+    force is spread over (default two fine cells). ``ramp=True`` raises the load factor past
+    1 until the floe breaks. ``config``: a configuration dict for everything else (mesh
+    sizes, material). The floe is free (inertia relief) and meshed by the Delaunay mesher.
+    Returns the :class:`Result`; its ``pieces`` are the fragments, the whole floe when it held.
+    ``progress``, Ctrl-C and the GIL are as in :meth:`Floe.run`.
+    """
+    if hasattr(polygon, "__geo_interface__"):
+        polygon = polygon.__geo_interface__
+    if not isinstance(polygon, dict):
+        raise TypeError(
+            f"`polygon`: expected a GeoJSON dict or an object with __geo_interface__, "
+            f"got {type(polygon).__name__}"
+        )
+    polygon = _plain(polygon)
+    rows = _contact_rows(contacts)
+    config = copy.deepcopy(config or {})
+    if thickness is not None:
+        _merge(config, {"thickness": _thickness(thickness)})
+    with tempfile.TemporaryDirectory(prefix="floecrack-split-") as tmp:
+        floe_path = os.path.join(tmp, "floe.geojson")
+        contacts_path = os.path.join(tmp, "contacts.csv")
+        with open(floe_path, "w", encoding="utf-8") as f:
+            json.dump(polygon, f)
+        _write_contacts(contacts_path, rows)
+        total = {"loading": {"kind": "traction-ramp", "start": 0.1, "step": 0.1,
+                             "max": 100.0 if ramp else 1.0}}
+        return _run_with_progress(
+            progress, total,
+            lambda callback: Result(_native.split(floe_path, contacts_path, width, ramp,
+                                                  config, callback)))
+
+
+def ensemble(config=None, samples=1, seed=1, *, jobs=None, directory=None, variant=None,
+             progress=None):
+    """``floecrack ensemble``: ``samples`` random floes of one configuration, in parallel.
+
+    ``config``: a configuration dict or a :class:`Floe` (its thickness is the paper's random
+    network, ``thickness.kind = "dfn"``, unless it sets ``thickness.kind``); floe i draws its
+    network from stream (``seed``, i), so the same seed gives the same floes whatever
+    ``jobs`` (floes at a time; default one per core). ``directory``: the results folder
+    (``floes/<i>.json``, ``results.csv``, ``segments.csv``), resumed when it holds an earlier
+    run of the same ensemble; by default a temporary folder, removed afterwards.
+    ``variant="most-vertical"`` also runs each floe with only its most vertical segment.
+    ``progress``: a tqdm bar of the floes when tqdm is installed (None), nothing (False) or
+    a callable given each event dict (``kind`` "started", "finished" or "failed").
+
+    The GIL is released. Ctrl-C lets the floes being computed finish and be recorded, then
+    raises ``KeyboardInterrupt``; the folder resumes where it stopped. Returns an
+    :class:`EnsembleResult`.
+    """
+    if isinstance(config, Floe):
+        config = config.config
+    if config is not None and not isinstance(config, dict):
+        raise TypeError(f"`config`: expected a dict or a Floe, got {type(config).__name__}")
+    for name, value in [("samples", samples), ("seed", seed)]:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise TypeError(f"`{name}`: expected an integer, got {value!r}")
+        if value < 0:
+            raise ValueError(f"`{name}`: must be at least 0, got {value}")
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
+        raise ValueError(f"`jobs`: must be an integer of at least 1, got {jobs!r}")
+    callback, close = _ensemble_progress(progress)
+    temporary = None
+    if directory is None:
+        temporary = tempfile.TemporaryDirectory(prefix="floecrack-ensemble-")
+        directory = temporary.name
+    try:
+        text = _native.run_ensemble(config, samples, seed, os.fspath(directory), jobs, variant,
+                                    callback)
+    finally:
+        close()
+        if temporary is not None:
+            temporary.cleanup()
+    return EnsembleResult(json.loads(text), None if temporary else os.fspath(directory))
+
+
+def _ensemble_progress(progress):
+    """The native event callback of an ensemble's ``progress`` and the function that ends
+    the display (see :func:`ensemble`)."""
+    if progress is False:
+        return None, lambda: None
+    if callable(progress):
+        return (lambda text: progress(json.loads(text))), lambda: None
+    if progress is not None and progress is not True:
+        raise TypeError("`progress`: expected None, True, False or a callable")
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None, lambda: None
+    bar = tqdm(unit="floe", desc="floecrack ensemble", leave=False)
+
+    def update(text):
+        event = json.loads(text)
+        if event["kind"] in ("started", "finished"):
+            bar.total = event["members"]
+            bar.n = event["done"]
+            bar.set_postfix(broken=event["fractured"], refresh=False)
+            bar.refresh()
+
+    return update, bar.close
+
+
+class EnsembleResult:
+    """The outcome of :func:`ensemble`: ``results`` (one dict per recorded floe, by sample,
+    as in ``floes/<i>.json``: ``critical_load`` in N/m or None, ``fractured``, ``fragments``,
+    ``mean_thickness``, ``segments``, ...), ``critical_loads`` (a numpy array, NaN for floes
+    that did not break), the counts ``members``, ``computed``, ``skipped``, ``fractured``,
+    ``failures`` (dicts of ``sample`` and ``message``), ``seconds`` and ``directory`` (None
+    for a temporary folder)."""
+
+    def __init__(self, outcome, directory):
+        self.results = outcome["results"]
+        self.members = outcome["members"]
+        self.computed = outcome["computed"]
+        self.skipped = outcome["skipped"]
+        self.fractured = outcome["fractured"]
+        self.failures = outcome["failures"]
+        self.seconds = outcome["seconds"]
+        self.directory = directory
+
+    @property
+    def critical_loads(self):
+        """The critical loads by sample (N/m), a float64 array with NaN for unbroken floes."""
+        import numpy as np
+
+        return np.array([r["critical_load"] if r["critical_load"] is not None else np.nan
+                         for r in self.results], dtype=np.float64)
+
+    def __repr__(self):
+        return (f"floecrack.EnsembleResult(members={self.members}, "
+                f"fractured={self.fractured}, failures={len(self.failures)})")
+
+
+def _plain(value):
+    """A GeoJSON-like value with tuples as lists and numpy numbers as floats."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    return value
+
+
+def _contact_rows(contacts, argument="contacts"):
+    """The rows of an (n, 7) contacts array as lists of floats."""
+    if hasattr(contacts, "tolist"):
+        contacts = contacts.tolist()
+    try:
+        rows = [[float(v) for v in row] for row in contacts]
+    except (TypeError, ValueError):
+        raise TypeError(f"`{argument}`: expected an (n, 7) array of numbers") from None
+    for k, row in enumerate(rows):
+        if len(row) != 7:
+            raise ValueError(
+                f"`{argument}`: row {k} has {len(row)} columns, expected 7 "
+                f"(other_id, Fx, Fy, px, py, torque, overlap)"
+            )
+        if not all(math.isfinite(v) for v in row):
+            raise ValueError(f"`{argument}`: row {k} has a value that is not a finite number")
+    if not rows:
+        raise ValueError(f"`{argument}`: has no contact rows")
+    return rows
+
+
+def _write_contacts(path, rows):
+    """Writes contact rows as the CSV table ``floecrack split`` and ``contacts`` loads read."""
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("other_id,Fx,Fy,px,py,torque,overlap\n")
+        for row in rows:
+            f.write(",".join(repr(v) for v in row) + "\n")
+
+
+class _Feature:
+    """A GeoJSON feature of ``fragments.geojson``: its geometry through
+    ``__geo_interface__`` and its properties as attributes."""
+
+    def __init__(self, feature):
+        self._feature = feature
+        self.properties = dict(feature.get("properties") or {})
+
+    @property
+    def __geo_interface__(self):
+        """The GeoJSON geometry (``shapely.geometry.shape(self)`` makes it a shapely one)."""
+        return copy.deepcopy(self._feature["geometry"])
+
+    def __getattr__(self, name):
+        properties = self.__dict__.get("properties", {})
+        if name in properties:
+            return properties[name]
+        raise AttributeError(f"{type(self).__name__} has no attribute {name!r}")
+
+    def __repr__(self):
+        shown = ", ".join(f"{k}={v!r}" for k, v in self.properties.items()
+                          if not isinstance(v, (list, dict)))
+        return f"{type(self).__name__}({shown})"
+
+
+class Piece(_Feature):
+    """One fragment of the final state: a polygon (``__geo_interface__``) with the properties
+    of ``fragments.geojson`` as attributes: ``area`` (m²), ``perimeter`` (m), ``centroid``
+    ([x, y], m), the second moments ``ixx``, ``iyy``, ``ixy`` (m⁴), ``mean_thickness`` and
+    ``min_thickness`` (m), ``mass`` (kg); ``properties`` holds them all as a dict."""
+
+
+class Crack(_Feature):
+    """One crack, the interface between two pieces: a line (``__geo_interface__``) with the
+    properties of ``fragments.geojson`` as attributes: ``length`` (m), ``spans`` (whether it
+    runs from boundary to boundary), ``orientation_deg``, ``fragments`` (the two pieces'
+    indices); ``properties`` holds them all as a dict."""
+
+
+class Result:
+    """A finished run: the fields as numpy arrays, the summary, the pieces and cracks.
+
+    Arrays: ``u`` (n, 2) displacements (m), ``s`` (n,) the phase field (1 intact, 0
+    broken), ``h`` (n,) the thickness (m) and ``nodes`` (n, 2) float64 (m) are read-only
+    views of the run's own arrays (no copy; ``.copy()`` one to change it); ``stress``
+    (m, 3) the degraded membrane stress per triangle (xx, yy, xy; N/m) and ``triangles``
+    (m, 3) int64 are computed once.
+    """
+
+    def __init__(self, run):
+        self._run = run
+        self._cache = {}
+
+    def _get(self, name, make):
+        if name not in self._cache:
+            self._cache[name] = make()
+        return self._cache[name]
+
+    @property
+    def u(self):
+        """Displacements, (n, 2) float64, m."""
+        return self._get("u", self._run.displacement)
+
+    @property
+    def s(self):
+        """The phase field per node, (n,) float64: 1 intact ice, 0 fully broken."""
+        return self._get("s", self._run.phase_field)
+
+    @property
+    def h(self):
+        """The thickness per node, (n,) float64, m."""
+        return self._get("h", self._run.thickness)
+
+    @property
+    def stress(self):
+        """The degraded membrane stress per triangle, (m, 3) float64: xx, yy, xy, N/m."""
+        return self._get("stress", self._run.stress)
+
+    @property
+    def nodes(self):
+        """The mesh's nodes, (n, 2) float64, m."""
+        return self._get("nodes", self._run.nodes)
+
+    @property
+    def triangles(self):
+        """The mesh's triangles, (m, 3) int64 node indices, counter-clockwise."""
+        return self._get("triangles", self._run.triangles)
+
+    @property
+    def summary(self):
+        """The dict of ``summary.json``: the outcome, the load steps, warnings, the mesh,
+        the thickness, timings and the fragments."""
+        return copy.deepcopy(self._get("summary", lambda: json.loads(self._run.summary_json())))
+
+    @property
+    def config(self):
+        """The resolved configuration of the run, as a dict (the run's ``config.toml``)."""
+        return json.loads(self._run.config_json())
+
+    @property
+    def fractured(self):
+        """Whether the floe broke."""
+        return bool(self.summary["fractured"])
+
+    @property
+    def critical_load(self):
+        """The first load at which the floe broke: the traction (N/m) of the paper's ramp or,
+        with ``loads``, the load factor; None when it did not break on a ramp."""
+        summary = self.summary
+        value = summary.get("critical_load_factor")
+        return value if value is not None else summary.get("critical_load")
+
+    @property
+    def warnings(self):
+        """The run's warnings (as the command line prints them), a list of strings."""
+        return list(self.summary["warnings"])
+
+    def _features(self):
+        return self._get("features", lambda: json.loads(self._run.fragments_json())["features"])
+
+    @property
+    def pieces(self):
+        """The fragments of the final state, a list of :class:`Piece` (one when it held)."""
+        return [Piece(f) for f in self._features()
+                if f["geometry"]["type"] in ("Polygon", "MultiPolygon")]
+
+    @property
+    def cracks(self):
+        """The cracks of the final state, a list of :class:`Crack`."""
+        return [Crack(f) for f in self._features()
+                if f["geometry"]["type"] in ("LineString", "MultiLineString")]
+
+    def plot(self, ax=None, *, cmap="viridis", outline="crimson"):
+        """Draws the phase field s on the mesh (a ``tripcolor``, 0 broken to 1 intact) with
+        the pieces outlined, on ``ax`` (the current axes when None); returns the axes.
+        Needs matplotlib."""
+        try:
+            import matplotlib.pyplot as plt
+        except ImportError:
+            raise ImportError("Result.plot needs matplotlib: pip install matplotlib") from None
+        if ax is None:
+            ax = plt.gca()
+        nodes = self.nodes
+        mesh = ax.tripcolor(nodes[:, 0], nodes[:, 1], self.triangles, self.s, cmap=cmap,
+                            vmin=0.0, vmax=1.0, shading="gouraud")
+        for piece in self.pieces:
+            for ring in piece.__geo_interface__["coordinates"]:
+                ax.plot([p[0] for p in ring], [p[1] for p in ring], color=outline,
+                        linewidth=1.0)
+        ax.figure.colorbar(mesh, ax=ax, label="phase field s")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        return ax
+
+    def write(self, directory):
+        """Writes the command line's files into ``directory`` (created when missing):
+        ``config.toml``, ``fields.vtu``, ``thickness.png``, ``phase.png``, ``ramp.png`` for a
+        ramp, ``fragments.geojson`` when it broke and, last, ``summary.json``."""
+        self._run.write(os.fspath(directory))
+
+    def __repr__(self):
+        summary = self.summary
+        return (f"floecrack.Result(fractured={summary['fractured']}, "
+                f"critical_load={self.critical_load!r}, pieces={summary['fragments']['count']}, "
+                f"nodes={summary['mesh']['nodes']})")
