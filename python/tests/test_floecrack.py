@@ -7,6 +7,7 @@ import json
 import os
 import pathlib
 import re
+import signal
 import subprocess
 import threading
 import time
@@ -15,6 +16,16 @@ import numpy as np
 import pytest
 
 import floecrack
+
+
+@pytest.fixture
+def python_sigint_handler():
+    """Python's own SIGINT handler, whatever the process inherited: a process started in the
+    background by a non-interactive shell has SIGINT ignored, and then Python installs no
+    handler, so `_thread.interrupt_main()` (and Ctrl-C) would do nothing."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 DATA = REPO / "examples" / "data"
@@ -225,7 +236,7 @@ def test_split_matches_the_cli(tmp_path):
         assert summary["fragments"] == ours["fragments"]
 
 
-def test_keyboard_interrupt_stops_a_run_cleanly(tmp_path):
+def test_keyboard_interrupt_stops_a_run_cleanly(tmp_path, python_sigint_handler):
     import _thread
 
     floe = floecrack.Floe.rectangle(1000, 1000, 40, 40)
@@ -336,7 +347,7 @@ def test_ensemble_is_reproducible_whatever_the_jobs(tmp_path):
         assert [f["critical_load"] for f in floes] == [r["critical_load"] for r in one.results]
 
 
-def test_ensemble_keyboard_interrupt_leaves_a_folder_that_resumes(tmp_path):
+def test_ensemble_keyboard_interrupt_leaves_a_folder_that_resumes(tmp_path, python_sigint_handler):
     import _thread
 
     config = {"mesh": {"nx": 10, "ny": 10}, "thickness": {"count": 3}}
