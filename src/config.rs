@@ -460,6 +460,11 @@ pub struct LoadingConfig {
     pub max: f64,
     /// How the critical load is searched for among the ramp's loads.
     pub search: Search,
+    /// ϵ of the traction ramp's load steps (default: `solver.tolerance`).
+    pub tolerance: Option<f64>,
+    /// The traction ramp's steps also stop only when the contraction's error estimate
+    /// change·ρ/(1 − ρ) is below ϵ (MODEL.md, Staggered minimisation).
+    pub rate_aware: bool,
 }
 
 impl Default for LoadingConfig {
@@ -472,6 +477,8 @@ impl Default for LoadingConfig {
             step: ramp.step,
             max: ramp.max,
             search: ramp.search,
+            tolerance: None,
+            rate_aware: ramp.criteria.rate_aware,
         }
     }
 }
@@ -702,6 +709,7 @@ impl Config {
         t.length.get_or_insert(length);
         t.height_range.get_or_insert([0.0, t.value]);
         self.loading.displacement = Some(self.displacement());
+        self.loading.tolerance.get_or_insert(self.solver.tolerance);
     }
 
     /// The prescribed displacement magnitude D in m: `loading.displacement`, or by default
@@ -913,6 +921,9 @@ impl Config {
             non_negative("loading.start", l.start)?;
             positive("loading.step", l.step)?;
             finite("loading.max", l.max)?;
+            if let Some(tolerance) = l.tolerance {
+                positive("loading.tolerance", tolerance)?;
+            }
             if l.max < l.start {
                 return Err(ConfigError::key(
                     "loading.max",

@@ -659,6 +659,7 @@ impl Floe {
         let criteria = StopCriteria {
             tolerance: c.solver.tolerance,
             max_iterations: c.solver.max_iterations,
+            rate_aware: false,
         };
         let mut warnings = self.setup_warnings.clone();
         let mut settle_steps = Vec::new();
@@ -676,6 +677,11 @@ impl Floe {
             (vec![run.step], None, Some(run.intact_reaction), fractured)
         } else {
             let l = &c.loading;
+            let ramp_criteria = StopCriteria {
+                tolerance: l.tolerance.unwrap_or(c.solver.tolerance),
+                rate_aware: l.rate_aware,
+                ..criteria
+            };
             let options = RampOptions {
                 start: l.start,
                 step: l.step,
@@ -683,7 +689,7 @@ impl Floe {
                 search: l.search,
                 start_from: c.solver.start,
                 early_stop: c.solver.early_stop,
-                criteria,
+                criteria: ramp_criteria,
                 fracture: TractionFracture {
                     min_phase: c.fracture.min_phase,
                     min_displacement: c.fracture.min_displacement,

@@ -7,7 +7,7 @@
 
 use crate::post;
 use crate::problem::Problem;
-use crate::solver::{Outcome, Snapshot, SolverError, SolverOptions, Staggered, StopCriteria};
+use crate::solver::{Irreversibility, Outcome, Snapshot, SolverError, SolverOptions, Staggered, StopCriteria};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -21,7 +21,35 @@ pub enum Search {
     /// Bisection over the ramp's loads, each probe starting from the state of the highest
     /// load known to hold.
     Bisect,
+    /// From a load that held, straight to the highest load of the ramp below 0.9 of the
+    /// critical load its contraction ratio predicts ([`predicted_critical_load`]), the
+    /// ramp's own step once that is the next load or once a probe has broken the floe; each
+    /// probe starts from the state of the highest load known to hold. Only with `irreversibility = none`, where the state at a load does
+    /// not depend on the path; with irreversibility it runs as [`Search::Ramp`].
+    Adaptive,
 }
+
+/// The critical load that a load which held with contraction ratio ρ (the second
+/// iteration's max|Δs| over the first's) predicts, on the low side: ρ rises with the load
+/// nearly the same way on every floe measured, as a function of x = load / critical load
+/// (uniform and random floes on the paper's mesh, 1 kN/m steps: ρ ≈ 0.45·x² for x < 0.4,
+/// 0.13–0.145 at x = 0.5, 0.51–0.54 at x = 0.86, ≥ 0.87 at the last load that holds), and
+/// always above [`CONTRACTION_COEFFICIENT`]·x², so x ≥ √(ρ / 0.42) and the critical load is
+/// at most load / x. `None` when ρ is unknown (a step that converged in one iteration).
+pub fn predicted_critical_load(load: f64, contraction: Option<f64>) -> Option<f64> {
+    let rho = contraction?;
+    if !(rho > 0.0) || !load.is_finite() {
+        return None;
+    }
+    let x = (rho / CONTRACTION_COEFFICIENT).sqrt().min(1.0);
+    Some(load / x)
+}
+
+/// The lower bound a of the contraction ratio ρ ≥ a·x² ([`predicted_critical_load`]).
+pub const CONTRACTION_COEFFICIENT: f64 = 0.42;
+
+/// The adaptive search aims its next probe at this fraction of the predicted critical load.
+pub const PROBE_FRACTION: f64 = 0.9;
 
 /// How each load step starts (MODEL.md, Staggered minimisation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -144,6 +172,7 @@ impl Default for RampOptions {
             criteria: StopCriteria {
                 tolerance: 1e-6,
                 max_iterations: 5000,
+                rate_aware: false,
             },
             fracture: TractionFracture {
                 min_phase: 1e-3,
@@ -184,7 +213,66 @@ pub fn traction_ramp(
     let mut steps = Vec::new();
     let mut critical_load = None;
     let mut held: Option<(f64, Snapshot)> = None;
-    match options.search {
+    let search = match options.search {
+        Search::Adaptive if solver.options().irreversibility != Irreversibility::None => {
+            Search::Ramp
+        }
+        s => s,
+    };
+    match search {
+        Search::Adaptive => {
+            // Invariant as for bisection: every load up to `held_index` holds, `broke`
+            // breaks (count: none found yet); `next` is the next load to probe.
+            let mut held_index: Option<usize> = None;
+            let mut broke = count;
+            let mut saved = solver.snapshot();
+            let mut next = 0;
+            let mut careful = false;
+            while next < broke {
+                let (record, contraction) =
+                    load_step_measured(solver, probe, options, load_of(next))?;
+                on_step(&record, solver);
+                let fractured = record.fractured;
+                steps.push(record);
+                if fractured {
+                    // Back to the paper's grid from the last load that held.
+                    broke = next;
+                    careful = true;
+                    next = held_index.map_or(0, |h| h + 1);
+                    solver.restore(&saved);
+                } else {
+                    held_index = Some(next);
+                    solver.commit();
+                    saved = solver.snapshot();
+                    // The highest load of the grid below the fraction of the predicted
+                    // critical load, at least the next one.
+                    let aim = match predicted_critical_load(load_of(next), contraction) {
+                        Some(c) if !careful => {
+                            ((PROBE_FRACTION * c - options.start) / options.step + 1e-9).floor()
+                        }
+                        _ => 0.0,
+                    };
+                    let ahead = if aim > next as f64 {
+                        (aim as usize).min(count) - next
+                    } else {
+                        1
+                    }
+                    .max(1);
+                    next = if broke == count && next + 1 < count && next + ahead >= count {
+                        // Never step over the last load without trying it.
+                        count - 1
+                    } else {
+                        (next + ahead).min(broke)
+                    };
+                }
+            }
+            if broke < count {
+                critical_load = Some(load_of(broke));
+                if let Some(h) = held_index {
+                    held = Some((load_of(h), saved));
+                }
+            }
+        }
         Search::Ramp => {
             let mut held_load: Option<f64> = None;
             for k in 0..count {
@@ -248,6 +336,16 @@ fn load_step(
     options: &RampOptions,
     load: f64,
 ) -> Result<StepRecord, SolverError> {
+    load_step_measured(solver, probe, options, load).map(|(record, _)| record)
+}
+
+/// [`load_step`] and the step's contraction ratio ρ ([`crate::solver::Outcome`]).
+fn load_step_measured(
+    solver: &mut Staggered,
+    probe: &[f64],
+    options: &RampOptions,
+    load: f64,
+) -> Result<(StepRecord, Option<f64>), SolverError> {
     let started = Instant::now();
     if options.start_from == StartFrom::Reset {
         let ones = vec![1.0; solver.mesh().node_count()];
@@ -259,13 +357,9 @@ fn load_step(
     let outcome = solver.minimise(options.criteria, |s| early && test.holds(s))?;
     let fractured = test.holds(solver);
     let reaction = post::elastic_force(solver.discretisation(), solver.state(), probe);
-    Ok(StepRecord::of(
-        solver,
-        Some(load),
-        &outcome,
-        reaction,
-        fractured,
-        started,
+    Ok((
+        StepRecord::of(solver, Some(load), &outcome, reaction, fractured, started),
+        outcome.contraction,
     ))
 }
 

@@ -192,3 +192,59 @@ fn cracking_random_floes_under_tension_reach_the_same_cracks() {
         );
     }
 }
+
+/// The fast ramp: the adaptive search, the ramp's tolerance 1e-4 and the rate-aware stop.
+const FAST_RAMP: [&str; 3] = [
+    "loading.search=adaptive",
+    "loading.tolerance=1e-4",
+    "loading.rate_aware=true",
+];
+
+/// The critical loads of random floes `seeds` with the fast ramp, and with the paper's ramp
+/// (every load, each from the last, ϵ = 1e-6, the plain stop), both with the default
+/// solvers (which `critical_loads_agree_with_the_plain_ramp` compares with the plain
+/// method), on `mesh`: they must be the same floe by floe.
+fn fast_ramp_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) {
+    let mut broken = 0;
+    let (mut fast_steps, mut plain_steps) = (0, 0);
+    for seed in seeds {
+        let seed_key = format!("thickness.seed={seed}");
+        let mut keys = vec!["thickness.kind=dfn", seed_key.as_str()];
+        keys.extend_from_slice(mesh);
+        let (reference, _, _) = run(&fast(small_floe(&keys), Search::Ramp));
+        keys.extend_from_slice(&FAST_RAMP);
+        let (report, _, _) = run(&fast(small_floe(&keys), Search::Adaptive));
+        assert_eq!(
+            report.critical_load, reference.critical_load,
+            "seed {seed}: the fast ramp's critical load differs from the plain ramp's"
+        );
+        broken += usize::from(reference.critical_load.is_some());
+        fast_steps += report.steps.len();
+        plain_steps += reference.steps.len();
+    }
+    assert!(broken > 0, "no floe broke below the ramp's max");
+    assert!(
+        fast_steps < plain_steps,
+        "the fast ramp took {fast_steps} load steps, the plain one {plain_steps}"
+    );
+}
+
+#[test]
+fn the_fast_ramp_finds_the_plain_ramps_critical_loads_on_fifty_random_floes() {
+    fast_ramp_agrees(&[], 0..300);
+}
+
+#[test]
+#[ignore = "the paper's 5 m cells on 1 km floes: minutes"]
+fn the_fast_ramp_finds_the_plain_ramps_critical_loads_on_the_paper_mesh() {
+    fast_ramp_agrees(
+        &[
+            "floe.width=1000",
+            "floe.height=1000",
+            "mesh.nx=200",
+            "mesh.ny=200",
+            "thickness.length_range=[500, 1500]",
+        ],
+        0..50,
+    );
+}

@@ -24,6 +24,7 @@ const HEIGHT: f64 = 600.0;
 const TIGHT: StopCriteria = StopCriteria {
     tolerance: 1e-10,
     max_iterations: 200,
+    rate_aware: false,
 };
 
 /// How the left edge of the homogeneous floe is loaded at load factor 1.
@@ -342,6 +343,7 @@ fn cycle_line(irreversibility: Irreversibility, mass: PhaseMass) -> LineCycle {
     let criteria = StopCriteria {
         tolerance: 1e-7,
         max_iterations: 5000,
+        rate_aware: false,
     };
     let (mut solver, probe) = line_floe(irreversibility, mass);
     let mut previous = solver.phase_field().to_vec();
@@ -688,6 +690,7 @@ fn a_settled_crack_keeps_the_bound_of_the_last_load_held() {
         criteria: StopCriteria {
             tolerance: 1e-6,
             max_iterations: 5000,
+            rate_aware: false,
         },
         max_steps: 40,
         test: protocols::DisplacementFracture::default(),

@@ -84,6 +84,7 @@ fn staggered_iterations_do_not_allocate() {
         let criteria = StopCriteria {
             tolerance: 0.0,
             max_iterations: 3,
+            rate_aware: false,
         };
         // The first factorisations build the ordering and the numeric buffers.
         solver.minimise(criteria, |_| false).unwrap();
@@ -94,6 +95,7 @@ fn staggered_iterations_do_not_allocate() {
             StopCriteria {
                 tolerance: 0.0,
                 max_iterations: 20,
+                rate_aware: false,
             },
             |s| s.phase_range().0 < -10.0,
         );

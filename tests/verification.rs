@@ -577,6 +577,7 @@ fn total_potential_never_increases_over_the_accepted_iterates() {
                 StopCriteria {
                     tolerance: 1e-9,
                     max_iterations: iterations,
+                    rate_aware: false,
                 },
                 |s| {
                     pi.push(s.total_potential());

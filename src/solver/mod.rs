@@ -197,6 +197,21 @@ pub struct StopCriteria {
     pub tolerance: f64,
     /// N: at most this many staggered iterations.
     pub max_iterations: usize,
+    /// Also require the error estimate of a contraction, change·ρ/(1 − ρ) with ρ the ratio
+    /// of the last two changes, to be below ϵ (never converged while ρ ≥ 1), so that a step
+    /// running slowly away is not accepted for a small change.
+    pub rate_aware: bool,
+}
+
+impl StopCriteria {
+    /// ϵ and N with the plain test max|s − s_prev| < ϵ (the paper's).
+    pub const fn plain(tolerance: f64, max_iterations: usize) -> StopCriteria {
+        StopCriteria {
+            tolerance,
+            max_iterations,
+            rate_aware: false,
+        }
+    }
 }
 
 /// How the iterations of one load step ended.
@@ -210,6 +225,9 @@ pub struct Outcome {
     pub converged: bool,
     /// Whether the caller's stop test ended the iterations.
     pub stopped: bool,
+    /// ρ: the second iteration's max|s − s_prev| over the first's (`None` before two
+    /// iterations), a free measure of how close the load is to a stability limit.
+    pub contraction: Option<f64>,
 }
 
 /// A state with the irreversibility data committed with it ([`Staggered::snapshot`]), to
@@ -574,7 +592,10 @@ impl Staggered {
             max_phase_change: f64::INFINITY,
             converged: false,
             stopped: false,
+            contraction: None,
         };
+        let mut first_change = f64::NAN;
+        let mut last_change = f64::NAN;
         // After an accelerated step: the total potential of the plain state it replaced,
         // which the accelerated iterate must not exceed once its u is known.
         let mut potential_to_beat: Option<f64> = None;
@@ -602,11 +623,21 @@ impl Staggered {
                 change = change.max((now - *prev).abs());
             }
             outcome.max_phase_change = change;
+            match outcome.iterations {
+                1 => first_change = change,
+                2 if first_change > 0.0 => outcome.contraction = Some(change / first_change),
+                _ => {}
+            }
+            let ratio = change / last_change;
+            last_change = change;
             if stop(self) {
                 outcome.stopped = true;
                 break;
             }
-            if change < criteria.tolerance {
+            let estimate_small = !criteria.rate_aware
+                || change == 0.0
+                || (ratio < 1.0 && change * ratio / (1.0 - ratio) < criteria.tolerance);
+            if change < criteria.tolerance && estimate_small {
                 outcome.converged = true;
                 break;
             }
