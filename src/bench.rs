@@ -10,12 +10,15 @@ use serde::Serialize;
 use std::time::Instant;
 
 /// The `--set` overrides that select the paper's plain method: a direct factorisation of
-/// both systems every iteration, plain alternation, every load of the ramp.
-pub const PLAIN_METHOD: [&str; 4] = [
+/// both systems every iteration, plain alternation, every load of the ramp, each step to
+/// the paper's ϵ = 1e-6 with the plain stop.
+pub const PLAIN_METHOD: [&str; 6] = [
     "solver.elasticity_solver=direct",
     "solver.phase_solver=direct",
     "solver.acceleration=none",
     "loading.search=ramp",
+    "loading.tolerance=1e-6",
+    "loading.rate_aware=false",
 ];
 
 /// The median cost of each part of one staggered iteration, seconds.
