@@ -7,7 +7,9 @@
 
 use crate::post;
 use crate::problem::Problem;
-use crate::solver::{Irreversibility, Outcome, Snapshot, SolverError, SolverOptions, Staggered, StopCriteria};
+use crate::solver::{
+    Irreversibility, Outcome, Snapshot, SolverError, SolverOptions, Staggered, StopCriteria,
+};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -38,7 +40,7 @@ pub enum Search {
 /// at most load / x. `None` when ρ is unknown (a step that converged in one iteration).
 pub fn predicted_critical_load(load: f64, contraction: Option<f64>) -> Option<f64> {
     let rho = contraction?;
-    if !(rho > 0.0) || !load.is_finite() {
+    if rho.is_nan() || rho <= 0.0 || !load.is_finite() {
         return None;
     }
     let x = (rho / CONTRACTION_COEFFICIENT).sqrt().min(1.0);
