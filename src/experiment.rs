@@ -696,6 +696,7 @@ impl Floe {
                     fragments: (c.fracture.test == crate::config::FractureTest::Fragments)
                         .then(|| self.fragment_options()),
                 },
+                ..RampOptions::default()
             };
             let ramp =
                 protocols::traction_ramp(&mut self.solver, &self.probe, &options, &mut on_step)?;

@@ -157,6 +157,10 @@ pub struct RampOptions {
     pub early_stop: bool,
     pub criteria: StopCriteria,
     pub fracture: TractionFracture,
+    /// `Search::Adaptive` aims its next probe at this fraction of the predicted critical
+    /// load ([`PROBE_FRACTION`]; a fraction above 1 overshoots on purpose, to test the way
+    /// back).
+    pub probe_fraction: f64,
 }
 
 impl Default for RampOptions {
@@ -181,6 +185,7 @@ impl Default for RampOptions {
                 min_displacement: 1.0,
                 fragments: None,
             },
+            probe_fraction: PROBE_FRACTION,
         }
     }
 }
@@ -250,7 +255,8 @@ pub fn traction_ramp(
                     // critical load, at least the next one.
                     let aim = match predicted_critical_load(load_of(next), contraction) {
                         Some(c) if !careful => {
-                            ((PROBE_FRACTION * c - options.start) / options.step + 1e-9).floor()
+                            ((options.probe_fraction * c - options.start) / options.step + 1e-9)
+                                .floor()
                         }
                         _ => 0.0,
                     };

@@ -5,7 +5,9 @@
 use floecrack::config::{
     Acceleration, Config, ConfigSource, ElasticitySolver, LoadingKind, PhaseSolver, Search,
 };
-use floecrack::experiment::{Floe, RunReport};
+use floecrack::experiment::{Floe, RunReport, paper_problem};
+use floecrack::protocols::{self, RampOptions};
+use floecrack::solver::{SolverOptions, Staggered};
 
 /// A 200 m floe on 40 × 40 cells of 5 m (the paper's resolution), with `overrides`.
 fn small_floe(overrides: &[&str]) -> Config {
@@ -246,5 +248,48 @@ fn the_fast_ramp_finds_the_plain_ramps_critical_loads_on_the_paper_mesh() {
             "thickness.length_range=[500, 1500]",
         ],
         0..50,
+    );
+}
+
+#[test]
+fn the_adaptive_search_finds_its_way_back_after_overshooting() {
+    // Probes aimed at 3 times the predicted critical load break the floe early on; the
+    // search must go back to the last load that held and on one load at a time.
+    let mut overshoots = 0;
+    for seed in 1..=6u64 {
+        let seed_key = format!("thickness.seed={seed}");
+        let mut c = small_floe(&["thickness.kind=dfn", &seed_key]);
+        c.resolve();
+        let ramp = |search: Search, fraction: f64| {
+            let paper = paper_problem(&c).expect("problem");
+            let mut solver = Staggered::new(paper.problem, SolverOptions::default()).unwrap();
+            let options = RampOptions {
+                search,
+                probe_fraction: fraction,
+                ..RampOptions::default()
+            };
+            protocols::traction_ramp(&mut solver, &paper.probe, &options, |_, _| {}).unwrap()
+        };
+        let reference = ramp(Search::Ramp, 0.9);
+        let adaptive = ramp(Search::Adaptive, 3.0);
+        assert_eq!(
+            adaptive.critical_load, reference.critical_load,
+            "seed {seed}"
+        );
+        let critical = reference.critical_load.expect("it breaks");
+        let broke = adaptive.steps.iter().filter(|s| s.fractured).count();
+        overshoots += usize::from(broke > 1);
+        // The held state handed on is the last load below the critical one.
+        let held = adaptive.held.as_ref().map(|(l, _)| *l);
+        assert_eq!(
+            held,
+            reference.held.as_ref().map(|(l, _)| *l),
+            "seed {seed}"
+        );
+        assert!(held.is_none_or(|l| (critical - l - 5e3).abs() < 1e-9));
+    }
+    assert!(
+        overshoots > 0,
+        "no probe overshot: the way back was not tested"
     );
 }
