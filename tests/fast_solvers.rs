@@ -5,7 +5,9 @@
 use floecrack::config::{
     Acceleration, Config, ConfigSource, ElasticitySolver, LoadingKind, PhaseSolver, Search,
 };
-use floecrack::experiment::{Floe, RunReport};
+use floecrack::experiment::{Floe, RunReport, paper_problem};
+use floecrack::protocols::{self, RampOptions};
+use floecrack::solver::{SolverOptions, Staggered};
 
 /// A 200 m floe on 40 × 40 cells of 5 m (the paper's resolution), with `overrides`.
 fn small_floe(overrides: &[&str]) -> Config {
@@ -191,4 +193,103 @@ fn cracking_random_floes_under_tension_reach_the_same_cracks() {
             "seed {seed}"
         );
     }
+}
+
+/// The fast ramp: the adaptive search, the ramp's tolerance 1e-4 and the rate-aware stop.
+const FAST_RAMP: [&str; 3] = [
+    "loading.search=adaptive",
+    "loading.tolerance=1e-4",
+    "loading.rate_aware=true",
+];
+
+/// The critical loads of random floes `seeds` with the fast ramp, and with the paper's ramp
+/// (every load, each from the last, ϵ = 1e-6, the plain stop), both with the default
+/// solvers (which `critical_loads_agree_with_the_plain_ramp` compares with the plain
+/// method), on `mesh`: they must be the same floe by floe.
+fn fast_ramp_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) {
+    let mut broken = 0;
+    let (mut fast_steps, mut plain_steps) = (0, 0);
+    for seed in seeds {
+        let seed_key = format!("thickness.seed={seed}");
+        let mut keys = vec!["thickness.kind=dfn", seed_key.as_str()];
+        keys.extend_from_slice(mesh);
+        let (reference, _, _) = run(&fast(small_floe(&keys), Search::Ramp));
+        keys.extend_from_slice(&FAST_RAMP);
+        let (report, _, _) = run(&fast(small_floe(&keys), Search::Adaptive));
+        assert_eq!(
+            report.critical_load, reference.critical_load,
+            "seed {seed}: the fast ramp's critical load differs from the plain ramp's"
+        );
+        broken += usize::from(reference.critical_load.is_some());
+        fast_steps += report.steps.len();
+        plain_steps += reference.steps.len();
+    }
+    assert!(broken > 0, "no floe broke below the ramp's max");
+    assert!(
+        fast_steps < plain_steps,
+        "the fast ramp took {fast_steps} load steps, the plain one {plain_steps}"
+    );
+}
+
+#[test]
+fn the_fast_ramp_finds_the_plain_ramps_critical_loads_on_fifty_random_floes() {
+    fast_ramp_agrees(&[], 100..150);
+}
+
+#[test]
+#[ignore = "the paper's 5 m cells on 1 km floes: minutes"]
+fn the_fast_ramp_finds_the_plain_ramps_critical_loads_on_the_paper_mesh() {
+    fast_ramp_agrees(
+        &[
+            "floe.width=1000",
+            "floe.height=1000",
+            "mesh.nx=200",
+            "mesh.ny=200",
+            "thickness.length_range=[500, 1500]",
+        ],
+        0..50,
+    );
+}
+
+#[test]
+fn the_adaptive_search_finds_its_way_back_after_overshooting() {
+    // Probes aimed at 3 times the predicted critical load break the floe early on; the
+    // search must go back to the last load that held and on one load at a time.
+    let mut overshoots = 0;
+    for seed in 1..=6u64 {
+        let seed_key = format!("thickness.seed={seed}");
+        let mut c = small_floe(&["thickness.kind=dfn", &seed_key]);
+        c.resolve();
+        let ramp = |search: Search, fraction: f64| {
+            let paper = paper_problem(&c).expect("problem");
+            let mut solver = Staggered::new(paper.problem, SolverOptions::default()).unwrap();
+            let options = RampOptions {
+                search,
+                probe_fraction: fraction,
+                ..RampOptions::default()
+            };
+            protocols::traction_ramp(&mut solver, &paper.probe, &options, |_, _| {}).unwrap()
+        };
+        let reference = ramp(Search::Ramp, 0.9);
+        let adaptive = ramp(Search::Adaptive, 3.0);
+        assert_eq!(
+            adaptive.critical_load, reference.critical_load,
+            "seed {seed}"
+        );
+        let critical = reference.critical_load.expect("it breaks");
+        let broke = adaptive.steps.iter().filter(|s| s.fractured).count();
+        overshoots += usize::from(broke > 1);
+        // The held state handed on is the last load below the critical one.
+        let held = adaptive.held.as_ref().map(|(l, _)| *l);
+        assert_eq!(
+            held,
+            reference.held.as_ref().map(|(l, _)| *l),
+            "seed {seed}"
+        );
+        assert!(held.is_none_or(|l| (critical - l - 5e3).abs() < 1e-9));
+    }
+    assert!(
+        overshoots > 0,
+        "no probe overshot: the way back was not tested"
+    );
 }
