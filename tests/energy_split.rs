@@ -251,6 +251,7 @@ fn homogeneous_ramp(
         criteria: StopCriteria {
             tolerance: 1e-10,
             max_iterations: 5000,
+            rate_aware: false,
         },
         ..RampOptions::default()
     };
@@ -402,6 +403,7 @@ fn equibiaxial_strain_damages_as_without_a_split_in_tension_and_never_in_compres
                 let criteria = StopCriteria {
                     tolerance: 1e-12,
                     max_iterations: 500,
+                    rate_aware: false,
                 };
                 let outcome = solver.minimise(criteria, |_| false).expect("minimise");
                 assert!(outcome.converged, "{split:?} {mode:?} {e}");
@@ -450,6 +452,7 @@ fn line_floe_critical(split: Split, mode: SplitMode, sign: f64) -> Option<f64> {
         criteria: StopCriteria {
             tolerance: 1e-5,
             max_iterations: 5000,
+            rate_aware: false,
         },
         ..RampOptions::default()
     };
