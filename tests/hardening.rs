@@ -8,7 +8,7 @@ use std::process::{Output, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{command, floecrack};
+use common::{command, copy_dir, floecrack, run_tiny_ensemble};
 
 /// A tiny floe: 8 × 8 cells, one load step unless a test says otherwise.
 const TINY: [&str; 4] = ["--set", "mesh.nx=8", "--set", "mesh.ny=8"];
@@ -303,39 +303,8 @@ fn settings_without_effect_are_warned_about() {
 /// A tiny ensemble of three floes in `dir/ens`.
 fn tiny_ensemble(dir: &Path) -> std::path::PathBuf {
     let ens = dir.join("ens");
-    let o = floecrack([
-        "ensemble",
-        "--seed",
-        "1",
-        "--samples",
-        "3",
-        "--jobs",
-        "1",
-        "--quiet",
-        "--out",
-        ens.to_str().unwrap(),
-        "--set",
-        "mesh.nx=6",
-        "--set",
-        "mesh.ny=6",
-        "--set",
-        "loading.step=20000",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    run_tiny_ensemble(&ens);
     ens
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for entry in std::fs::read_dir(from).unwrap() {
-        let entry = entry.unwrap();
-        let target = to.join(entry.file_name());
-        if entry.file_type().unwrap().is_dir() {
-            copy_dir(&entry.path(), &target);
-        } else {
-            std::fs::copy(entry.path(), target).unwrap();
-        }
-    }
 }
 
 #[test]

@@ -13,7 +13,7 @@ use std::path::Path;
 use std::process::Output;
 
 mod common;
-use common::floecrack;
+use common::{copy_dir, floecrack, run_tiny_ensemble};
 
 /// Cases per property: the environment's `FLOECRACK_PROPTEST_CASES`, or `default`.
 fn cases(default: u32) -> ProptestConfig {
@@ -235,41 +235,10 @@ fn tiny_ensemble() -> &'static Path {
     static DIR: std::sync::OnceLock<tempfile::TempDir> = std::sync::OnceLock::new();
     DIR.get_or_init(|| {
         let dir = tempfile::tempdir().unwrap();
-        let o = floecrack([
-            "ensemble",
-            "--seed",
-            "1",
-            "--samples",
-            "3",
-            "--jobs",
-            "1",
-            "--quiet",
-            "--out",
-            dir.path().join("ens").to_str().unwrap(),
-            "--set",
-            "mesh.nx=6",
-            "--set",
-            "mesh.ny=6",
-            "--set",
-            "loading.step=20000",
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        run_tiny_ensemble(&dir.path().join("ens"));
         dir
     })
     .path()
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for entry in std::fs::read_dir(from).unwrap() {
-        let entry = entry.unwrap();
-        let target = to.join(entry.file_name());
-        if entry.file_type().unwrap().is_dir() {
-            copy_dir(&entry.path(), &target);
-        } else {
-            std::fs::copy(entry.path(), target).unwrap();
-        }
-    }
 }
 
 /// A CSV field: a number, an extreme, a boolean or garbage.

@@ -6,23 +6,34 @@ mod common;
 use common::floecrack;
 use serde_json::Value;
 
-#[test]
-fn a_weak_pair_of_contacts_leaves_one_piece_with_its_parent() {
-    let dir = tempfile::tempdir().expect("a temporary folder");
-    // A disc of radius 100 m (a 48-gon) about (1000, 2000): coordinates of its own frame.
+/// Writes a GeoJSON Feature: a disc of radius 100 m (a 48-gon) about `centre`, with its `id`
+/// and a `thickness` property (m).
+fn write_disc(path: &std::path::Path, centre: [f64; 2], id: Value, thickness: f64) {
     let ring: Vec<Vec<f64>> = (0..=48)
         .map(|k| {
             let t = 2.0 * std::f64::consts::PI * (k % 48) as f64 / 48.0;
-            vec![1000.0 + 100.0 * t.cos(), 2000.0 + 100.0 * t.sin()]
+            vec![centre[0] + 100.0 * t.cos(), centre[1] + 100.0 * t.sin()]
         })
         .collect();
     let floe = serde_json::json!({
         "type": "Feature",
-        "id": 42,
-        "properties": {"thickness": 0.8},
+        "id": id,
+        "properties": {"thickness": thickness},
         "geometry": {"type": "Polygon", "coordinates": [ring]}
     });
-    std::fs::write(dir.path().join("floe.geojson"), floe.to_string()).expect("the floe");
+    std::fs::write(path, floe.to_string()).expect("the floe");
+}
+
+#[test]
+fn a_weak_pair_of_contacts_leaves_one_piece_with_its_parent() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    // A disc of radius 100 m (a 48-gon) about (1000, 2000): coordinates of its own frame.
+    write_disc(
+        &dir.path().join("floe.geojson"),
+        [1000.0, 2000.0],
+        serde_json::json!(42),
+        0.8,
+    );
     // Two opposite contacts pressing the disc, far too weak to break it.
     std::fs::write(
         dir.path().join("contacts.csv"),
@@ -123,19 +134,12 @@ fn a_strong_pair_splits_a_disc_with_the_spectral_split() {
     // (examples/brazilian-disc.toml). Without a split the paper's model crushes it at the
     // contacts instead (README, `floecrack split`).
     let dir = tempfile::tempdir().expect("a temporary folder");
-    let ring: Vec<Vec<f64>> = (0..=48)
-        .map(|k| {
-            let t = 2.0 * std::f64::consts::PI * (k % 48) as f64 / 48.0;
-            vec![100.0 * t.cos(), 100.0 * t.sin()]
-        })
-        .collect();
-    let floe = serde_json::json!({
-        "type": "Feature",
-        "id": "disc",
-        "properties": {"thickness": 1.0},
-        "geometry": {"type": "Polygon", "coordinates": [ring]}
-    });
-    std::fs::write(dir.path().join("floe.geojson"), floe.to_string()).expect("the floe");
+    write_disc(
+        &dir.path().join("floe.geojson"),
+        [0.0, 0.0],
+        serde_json::json!("disc"),
+        1.0,
+    );
     std::fs::write(
         dir.path().join("contacts.csv"),
         "other_id,Fx,Fy,px,py,torque,overlap\n1,0,-2e7,0,100,0,0.5\n2,0,2e7,0,-100,0,0.5\n",

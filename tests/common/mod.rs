@@ -56,3 +56,40 @@ pub const SMALL_RAMP: [&str; 12] = [
     "--set",
     "solver.tolerance=1e-5",
 ];
+
+/// Copies the folder `from` into `to`, recursively (to damage a copy of an ensemble).
+pub fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).expect("a folder");
+    for entry in std::fs::read_dir(from).expect("a readable folder") {
+        let entry = entry.expect("an entry");
+        let target = to.join(entry.file_name());
+        if entry.file_type().expect("a file type").is_dir() {
+            copy_dir(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), target).expect("a copy");
+        }
+    }
+}
+
+/// Runs a tiny ensemble (three floes on 6 × 6 cells, seed 1) into `out`.
+pub fn run_tiny_ensemble(out: &Path) {
+    let o = floecrack([
+        "ensemble",
+        "--seed",
+        "1",
+        "--samples",
+        "3",
+        "--jobs",
+        "1",
+        "--quiet",
+        "--out",
+        out.to_str().expect("UTF-8"),
+        "--set",
+        "mesh.nx=6",
+        "--set",
+        "mesh.ny=6",
+        "--set",
+        "loading.step=20000",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
