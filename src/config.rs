@@ -550,6 +550,9 @@ pub struct FractureConfig {
     /// Traction ramp: once the critical load is found, settle the crack under displacement
     /// control of the loaded dofs (MODEL.md, Settled cracks), and report that state.
     pub settle: bool,
+    /// A settle step that has separated the floe ends when the total potential falls by less
+    /// than this fraction over ten iterations (0: iterate to convergence).
+    pub settle_plateau: f64,
     /// A triangle is broken when its smallest nodal s is below this (fragments).
     pub phase_threshold: f64,
     /// Fragments smaller than this (m²) merge into a neighbour (default: (2·max(h, 2ℓ))²).
@@ -578,7 +581,8 @@ impl Default for FractureConfig {
             min_phase: traction.min_phase,
             min_displacement: traction.min_displacement,
             residual_fraction: displacement.residual_fraction,
-            settle: false,
+            settle: true,
+            settle_plateau: 1e-3,
             phase_threshold: 0.5,
             min_fragment_area: None,
             test: FractureTest::Paper,
@@ -990,6 +994,12 @@ impl Config {
         }
         if let Some(a) = f.min_fragment_area {
             non_negative("fracture.min_fragment_area", a)?;
+        }
+        if !(f.settle_plateau >= 0.0 && f.settle_plateau < 1.0) {
+            return Err(ConfigError::key(
+                "fracture.settle_plateau",
+                format!("must lie in [0, 1), got {}", shown(f.settle_plateau)),
+            ));
         }
         if !(f.residual_fraction > 0.0 && f.residual_fraction < 1.0) {
             return Err(ConfigError::key(

@@ -17,6 +17,8 @@ use crate::protocols::{self, DisplacementFracture, RampOptions, SettleOptions, T
 
 /// At most this many displacement steps settle a crack (each half a load step).
 const SETTLE_MAX_STEPS: usize = 40;
+/// A settled crack gives up past 1.5 times the critical load's displacement of the loaded dofs.
+const SETTLE_MAX_OVERLOAD: f64 = 1.5;
 use crate::solver::{SolverError, SolverOptions, Staggered, StopCriteria, Timings};
 use crate::thickness::{Network, Segment, Thickness, ThicknessField};
 use serde::Serialize;
@@ -708,6 +710,9 @@ impl Floe {
                         min_phase: c.fracture.min_phase,
                         residual_fraction: c.fracture.residual_fraction,
                     },
+                    plateau: c.fracture.settle_plateau,
+                    pieces: Some(self.fragment_options()),
+                    max_overload: SETTLE_MAX_OVERLOAD,
                 };
                 let (solver, outcome) = protocols::settle(
                     self.solver.problem(),
@@ -719,7 +724,7 @@ impl Floe {
                 )?;
                 if !outcome.separated {
                     warnings.push(format!(
-                        "the settled crack did not separate the floe within {SETTLE_MAX_STEPS} displacement steps; the fields are those of the last step"
+                        "the settled crack did not separate the floe within {SETTLE_MAX_STEPS} displacement steps or 1.5 times the critical load's displacement of the loaded dofs (crushing rather than a split?); the fields are those of the last step"
                     ));
                 }
                 settle_steps = outcome.steps;

@@ -253,8 +253,9 @@ pub struct FloePicture {
     /// Whether the fields are those of a traction step whose iterations `solver.early_stop`
     /// ended as soon as the fracture test held (the crack is then still opening).
     pub early_stop: bool,
-    /// Whether the fields are those of a settled crack (`fracture.settle`).
-    pub settled: bool,
+    /// Whether the fields are those of a settled crack (`fracture.settle`): `Some(separated)`,
+    /// whether the settle separated the floe.
+    pub settled: Option<bool>,
     /// The outline rings of each fragment, when the floe broke into two or more (drawn in
     /// distinct colours over the phase field), m.
     pub fragments: Vec<Vec<Vec<[f64; 2]>>>,
@@ -318,7 +319,7 @@ impl FloePicture {
                     .steps
                     .last()
                     .is_some_and(|s| s.load.is_some() && s.fractured && !s.converged),
-            settled: !report.settle.is_empty(),
+            settled: report.settle.last().map(|s| s.fractured),
             fragments: {
                 let pieces = floe.fragments();
                 if pieces.pieces.len() > 1 {
@@ -831,11 +832,16 @@ pub fn write_phase_png(path: &Path, picture: &FloePicture) -> Result<(), FigureE
             format!("Phase field s: {}, {}", picture.loading, picture.outcome),
             format!("thickness: {}", picture.thickness_model),
         ];
-        if picture.settled {
-            caption.push(
+        match picture.settled {
+            Some(true) => caption.push(
                 "settled crack: the loaded dofs then held and their displacement raised until the floe separated"
                     .to_string(),
-            );
+            ),
+            Some(false) => caption.push(
+                "settling: the loaded dofs then held and their displacement raised; the floe did not separate"
+                    .to_string(),
+            ),
+            None => {}
         }
         if picture.early_stop {
             caption.push(
@@ -1229,7 +1235,7 @@ mod tests {
             thickness_model: String::new(),
             outcome: String::new(),
             early_stop: false,
-            settled: false,
+            settled: None,
             fragments: Vec::new(),
             segments: Vec::new(),
             loads: Vec::new(),

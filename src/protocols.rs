@@ -440,9 +440,25 @@ pub struct SettleOptions {
     /// At most this many displacement steps.
     pub max_steps: usize,
     /// When the floe has separated: min s and the residual reaction (as for displacement
-    /// loading).
+    /// loading) ...
     pub test: DisplacementFracture,
+    /// ... or, when given, the phase field makes at least two pieces
+    /// ([`post::fragments::fragment_count`]; the reaction test alone cannot see a piece
+    /// that was carrying little of the measured force).
+    pub pieces: Option<post::fragments::FragmentOptions>,
+    /// The settle gives up once the loaded dofs would move more than this many times as far
+    /// as the held state's displacement scaled to the critical load (the floe has not
+    /// separated by then: crushing, not a split).
+    pub max_overload: f64,
+    /// A step that has separated the floe also ends when the total potential has fallen by
+    /// less than this fraction of itself over the last [`PLATEAU_WINDOW`] iterations (the
+    /// crack has formed; what remains is a slow drift of the band, MODEL.md, Settled
+    /// cracks); 0 iterates every step to convergence.
+    pub plateau: f64,
 }
+
+/// The iterations over which [`SettleOptions::plateau`] measures the fall of the potential.
+pub const PLATEAU_WINDOW: usize = 10;
 
 /// The steps of a settled crack; `load` is the multiplier of the held state's displacement
 /// of the loaded dofs.
@@ -528,16 +544,53 @@ pub fn settle(
         Some((factor, snapshot)) if *factor > 0.0 => solver.restore(snapshot),
         _ => solver.set_state(&reference),
     }
+    // The largest multiplier: `max_overload` times the critical load's displacement.
+    let largest = match held {
+        Some((factor, _)) if *factor > 0.0 => options.max_overload * critical / factor,
+        _ => options.max_overload,
+    };
     let mut steps = Vec::new();
     let mut separated = false;
     for k in 1..=options.max_steps {
         let started = Instant::now();
         let m = 1.0 + k as f64 * step;
         solver.set_load_factor(m);
-        let outcome = solver.minimise(options.criteria, |_| false)?;
+        if m > largest {
+            break;
+        }
+        let has_separated = |solver: &Staggered| {
+            let (min_phase, _) = solver.phase_range();
+            (min_phase < options.test.min_phase
+                && post::elastic_force(solver.discretisation(), solver.state(), probe).abs()
+                    < options.test.residual_fraction * (m * intact).abs())
+                || options.pieces.as_ref().is_some_and(|pieces| {
+                    min_phase < pieces.phase_threshold
+                        && post::fragments::fragment_count(
+                            solver.mesh(),
+                            solver.phase_field(),
+                            pieces,
+                        ) >= 2
+                })
+        };
+        // The total potential after each iteration, for the plateau test.
+        let mut potentials: Vec<f64> = Vec::new();
+        let outcome = solver.minimise(options.criteria, |solver| {
+            if options.plateau <= 0.0 {
+                return false;
+            }
+            let now = solver.total_potential();
+            potentials.push(now);
+            let Some(&before) = potentials
+                .len()
+                .checked_sub(PLATEAU_WINDOW + 1)
+                .map(|k| &potentials[k])
+            else {
+                return false;
+            };
+            before - now < options.plateau * now.abs() && has_separated(solver)
+        })?;
         let reaction = post::elastic_force(solver.discretisation(), solver.state(), probe);
-        separated = solver.phase_range().0 < options.test.min_phase
-            && reaction.abs() < options.test.residual_fraction * (m * intact).abs();
+        separated = has_separated(&solver);
         solver.commit();
         steps.push(StepRecord::of(
             &solver,

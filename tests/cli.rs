@@ -26,10 +26,12 @@ fn without_timing(mut v: Value) -> Value {
     if let Value::Object(map) = &mut v {
         map.remove("seconds");
         map.remove("timings");
-        if let Some(Value::Array(steps)) = map.get_mut("steps") {
-            for s in steps {
-                if let Value::Object(step) = s {
-                    step.remove("seconds");
+        for key in ["steps", "settle"] {
+            if let Some(Value::Array(steps)) = map.get_mut(key) {
+                for s in steps {
+                    if let Value::Object(step) = s {
+                        step.remove("seconds");
+                    }
                 }
             }
         }
@@ -100,7 +102,11 @@ fn run_writes_the_contracted_outputs() {
     assert_eq!((vtu.points, vtu.cells), (441, 800));
     assert_eq!(vtu.point_layout(), POINT_FIELDS);
     assert_eq!(vtu.cell_layout(), CELL_FIELDS);
-    let last = steps.last().unwrap();
+    // The final state: the settled crack's last step (settled by default), else the ramp's.
+    let last = summary["settle"]
+        .as_array()
+        .and_then(|settle| settle.last())
+        .unwrap_or_else(|| steps.last().unwrap());
     let s = &vtu.point("s").values;
     let min = s.iter().copied().fold(f64::INFINITY, f64::min);
     let max = s.iter().copied().fold(f64::NEG_INFINITY, f64::max);

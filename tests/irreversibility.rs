@@ -694,6 +694,9 @@ fn a_settled_crack_keeps_the_bound_of_the_last_load_held() {
         },
         max_steps: 40,
         test: protocols::DisplacementFracture::default(),
+        plateau: 0.0,
+        pieces: None,
+        max_overload: 2.0,
     };
     let (settled, outcome) = protocols::settle(
         &paper.problem,

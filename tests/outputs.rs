@@ -73,7 +73,12 @@ fn count(pixels: &[[u8; 3]], colour: plotters::style::RGBColor) -> usize {
 fn step_series_reads_back_and_its_collection_lists_every_step_by_load() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let out = dir.path().join("ramp");
-    succeeds(&run_into(&out, &SMALL_RAMP, &["--fields", "steps"]));
+    // Without the settled crack, whose state (fields.vtu) is not one of the load steps.
+    succeeds(&run_into(
+        &out,
+        &SMALL_RAMP,
+        &["--fields", "steps", "--set", "fracture.settle=false"],
+    ));
     let summary = read_json(&out.join("summary.json"));
     let steps = summary["steps"].as_array().expect("steps");
     let loads: Vec<f64> = steps

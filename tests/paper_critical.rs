@@ -9,6 +9,8 @@ use floecrack::experiment::Floe;
 fn critical_load(psi: PsiForm) -> Option<f64> {
     let mut c = Config::default();
     c.material.psi = psi;
+    // The critical load only: the settled crack after it would not change it.
+    c.fracture.settle = false;
     c.resolve();
     let mut floe = Floe::new(&c).expect("set-up");
     floe.run(|_, _| {}).expect("run").critical_load

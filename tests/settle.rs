@@ -13,10 +13,15 @@ fn summary(settle: bool) -> Value {
 
 /// The summary and the fragments' GeoJSON (`Null` when none was written).
 fn run(settle: bool) -> (Value, Value) {
+    run_with(settle, &[])
+}
+
+/// As [`run`], with more `--set` overrides.
+fn run_with(settle: bool, extra: &[&str]) -> (Value, Value) {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let out = dir.path().join("out");
     let settle = format!("fracture.settle={settle}");
-    let r = floecrack(&[
+    let mut args = vec![
         "run",
         "--quiet",
         "--fields",
@@ -35,7 +40,11 @@ fn run(settle: bool) -> (Value, Value) {
         "thickness.kind=line",
         "--set",
         &settle,
-    ]);
+    ];
+    for e in extra {
+        args.extend(["--set", e]);
+    }
+    let r = floecrack(&args);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let summary =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
@@ -94,7 +103,8 @@ fn a_settled_line_crack_splits_the_floe_in_two_at_the_line() {
 #[test]
 fn a_settled_crack_is_a_converged_crack() {
     let plain = summary(false);
-    let settled = summary(true);
+    // Iterated to convergence in every step (no plateau stop).
+    let settled = run_with(true, &["fracture.settle_plateau=0"]).0;
     // The critical load and the ramp are unchanged.
     assert_eq!(plain["critical_load"], settled["critical_load"]);
     assert_eq!(plain["steps"], {
@@ -129,15 +139,95 @@ fn a_settled_crack_is_a_converged_crack() {
         .expect("a step")
         .clone();
     assert!(f(&runaway, "min_phase") < -0.3, "{runaway}");
-    // The crack's surface energy: G × the floe's height × the discrete cost 1.23 of a crack
-    // at 5 m cells is 2466 J. The settled crack costs less than twice that (the damage fills
-    // the thin-ice band's core and meets the s = 1 edges: measured 1.8 times), the runaway
-    // more than ten times.
-    let ideal = 10.0 * 200.0 * 1.233;
+    // The crack's surface energy against an open crack's discrete cost at 5 m cells,
+    // G·(1.233 + c/(4ℓ)) = 2.483 G per metre (MODEL.md, Settled cracks: the two halves of the
+    // 1D profile plus one element at s = 0, without which the crack cannot open): within
+    // 25 % for the settled crack (measured 0.89), the runaway more than five times.
     let settled_energy = f(last, "surface_energy");
+    assert_open_crack_cost(settled_energy, 200.0);
+    assert!(f(&runaway, "surface_energy") > 5.0 * open_crack_cost(200.0));
+}
+
+/// G·L·(1.233 + c/(4ℓ)), J: the discrete cost of an open crack of length `length` at the
+/// tests' 5 m cells, G = 10 N/m, ℓ = 1 m.
+fn open_crack_cost(length: f64) -> f64 {
+    10.0 * length * (1.233 + 5.0 / 4.0)
+}
+
+/// A settled crack's surface energy is within 25 % of [`open_crack_cost`].
+fn assert_open_crack_cost(energy: f64, length: f64) {
+    let ratio = energy / open_crack_cost(length);
     assert!(
-        settled_energy > ideal && settled_energy < 2.0 * ideal,
-        "{settled_energy}"
+        (ratio - 1.0).abs() < 0.25,
+        "{energy} J is {ratio} times the open-crack cost"
     );
-    assert!(f(&runaway, "surface_energy") > 10.0 * ideal);
+}
+
+#[test]
+fn the_plateau_stop_keeps_the_pieces_of_the_converged_crack() {
+    // The default settle ends the separating step once the total potential has levelled off;
+    // the pieces must be those of the crack iterated to max|Δs| < 1e-6: the same count, each
+    // area within four triangles (4 × 12.5 m² of the 40 × 40 mesh's 5 m cells: where
+    // max|Δs| is not yet small the band's edge may still move by a cell at a few places;
+    // measured: two), and the same crack lengths within a cell, in fewer iterations. The
+    // uniform 200 m floe, whose crack from the clamped corners drifts for 20 iterations
+    // after it has formed (the line floe's converges before the plateau is reached).
+    let uniform = ["thickness.kind=\"uniform\""];
+    let (quick, _) = run_with(true, &uniform);
+    let (converged, _) = run_with(true, &[uniform[0], "fracture.settle_plateau=0"]);
+    let count = |v: &Value| v["fragments"]["count"].as_u64().expect("a count");
+    assert_eq!(count(&quick), count(&converged));
+    let numbers = |v: &Value, key: &str| -> Vec<f64> {
+        v["fragments"][key]
+            .as_array()
+            .expect("an array")
+            .iter()
+            .map(|a| {
+                if key == "cracks" {
+                    a["length"].as_f64().expect("a length")
+                } else {
+                    a.as_f64().expect("an area")
+                }
+            })
+            .collect()
+    };
+    for (a, b) in numbers(&quick, "areas")
+        .iter()
+        .zip(numbers(&converged, "areas"))
+    {
+        assert!((a - b).abs() <= 50.0, "{a} against {b}");
+    }
+    for (a, b) in numbers(&quick, "cracks")
+        .iter()
+        .zip(numbers(&converged, "cracks"))
+    {
+        assert!((a - b).abs() <= 5.0, "{a} against {b}");
+    }
+    let iterations = |v: &Value| -> u64 {
+        v["settle"]
+            .as_array()
+            .expect("settle steps")
+            .iter()
+            .map(|s| s["iterations"].as_u64().expect("iterations"))
+            .sum()
+    };
+    assert!(
+        iterations(&quick) < iterations(&converged),
+        "{} against {}",
+        iterations(&quick),
+        iterations(&converged)
+    );
+    // The separating step stopped at the plateau, still a crack: s within the converged
+    // crack's overshoot bounds.
+    let last = quick["settle"]
+        .as_array()
+        .and_then(|s| s.last())
+        .expect("a settle step");
+    assert_eq!(last["fractured"], Value::Bool(true));
+    let min_phase = last["min_phase"].as_f64().expect("min s");
+    let max_phase = last["max_phase"].as_f64().expect("max s");
+    assert!(min_phase > -0.15 && max_phase < 1.15, "{last}");
+    // Its surface energy is an open crack's along the crack the pieces report (measured 0.99).
+    let length: f64 = numbers(&quick, "cracks").iter().sum();
+    assert_open_crack_cost(last["surface_energy"].as_f64().expect("energy"), length);
 }

@@ -34,10 +34,14 @@ pub struct BenchArgs {
     pub json: Option<PathBuf>,
 }
 
+/// The measured configuration: the defaults without the settled crack (the benchmark times
+/// the paper's ramp; `--set fracture.settle=true` times both), then `overrides`.
 fn config_with(overrides: &[String]) -> Result<Config, Failure> {
+    let mut all = vec!["fracture.settle=false".to_string()];
+    all.extend(overrides.iter().cloned());
     Config::from_source(&ConfigSource {
         file: None,
-        overrides: overrides.to_vec(),
+        overrides: all,
     })
     .map_err(|e| Failure::Input(e.to_string()))
 }

@@ -120,8 +120,21 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
             format!("{kn:.1}")
         }),
     };
+    let settled = match report.settle.last() {
+        Some(last) => format!(
+            "; crack settled in {} displacement steps, {} iterations{}",
+            report.settle.len(),
+            report.settle.iter().map(|s| s.iterations).sum::<usize>(),
+            if last.fractured {
+                format!(", {} pieces", report.fragments.count)
+            } else {
+                ", not separated".to_string()
+            }
+        ),
+        None => String::new(),
+    };
     println!(
-        "{verdict} ({} load steps, {} iterations, {:.1} s); results in {}",
+        "{verdict} ({} load steps, {} iterations{settled}, {:.1} s); results in {}",
         report.steps.len(),
         report.steps.iter().map(|s| s.iterations).sum::<usize>(),
         report.seconds,

@@ -12,7 +12,9 @@ pub mod results;
 pub mod store;
 pub mod sweep;
 
-use crate::config::{Config, ConfigError, ConfigSource, SegmentConfig, ThicknessKind};
+use crate::config::{
+    Config, ConfigError, ConfigSource, FractureTest, SegmentConfig, ThicknessKind,
+};
 use crate::experiment::{Floe, RunReport};
 use crate::solver::SolverError;
 use results::{FloeResult, MostVerticalResult, SegmentRecord};
@@ -148,25 +150,40 @@ impl fmt::Display for Variant {
 /// unless the file or an override sets it.
 pub fn ensemble_config(path: Option<&Path>, overrides: &[String]) -> Result<Config, ConfigError> {
     let file = ConfigSource::read_file(path)?;
-    let file_sets_kind = file.as_ref().is_some_and(|(_, text)| {
-        text.parse::<toml::Table>().is_ok_and(|t| {
-            t.get("thickness")
-                .and_then(|v| v.as_table())
-                .is_some_and(|t| t.contains_key("kind"))
-        })
+    let table = file
+        .as_ref()
+        .and_then(|(_, text)| text.parse::<toml::Table>().ok());
+    let mut all = ensemble_defaults(|section, key| {
+        table
+            .as_ref()
+            .and_then(|t| t.get(section))
+            .and_then(|v| v.as_table())
+            .is_some_and(|t| t.contains_key(key))
+            || overrides
+                .iter()
+                .any(|o| o.split('=').next().map(str::trim) == Some(&*format!("{section}.{key}")))
     });
-    let override_sets_kind = overrides
-        .iter()
-        .any(|o| o.split('=').next().map(str::trim) == Some("thickness.kind"));
-    let mut all = Vec::with_capacity(overrides.len() + 1);
-    if !file_sets_kind && !override_sets_kind {
-        all.push("thickness.kind=dfn".to_string());
-    }
     all.extend(overrides.iter().cloned());
     Config::from_source(&ConfigSource {
         file,
         overrides: all,
     })
+}
+
+/// The `--set` defaults an ensemble puts before the caller's configuration, for the keys
+/// `given(section, key)` says the caller does not set: the random network
+/// (`thickness.kind = "dfn"`), and no settled cracks (`fracture.settle = false`: an
+/// ensemble records critical loads, which settling leaves unchanged, at three to six times
+/// a random floe's ramp; set it to record the pieces of settled cracks).
+pub fn ensemble_defaults(given: impl Fn(&str, &str) -> bool) -> Vec<String> {
+    [
+        ("thickness", "kind", "dfn"),
+        ("fracture", "settle", "false"),
+    ]
+    .into_iter()
+    .filter(|(section, key, _)| !given(section, key))
+    .map(|(section, key, value)| format!("{section}.{key}={value}"))
+    .collect()
 }
 
 /// The most floes one ensemble holds: its to-do list and its results table are kept in
@@ -273,6 +290,8 @@ impl Ensemble {
                     b: segment.b,
                     height: segment.height,
                 }];
+                // Only its critical load is recorded, which settling leaves unchanged.
+                only.fracture.settle = false;
                 only.validate()?;
                 let mut floe = Floe::new(&only).map_err(solver_error)?;
                 let r = floe.run(|_, _| {}).map_err(solver_error)?;
@@ -285,13 +304,29 @@ impl Ensemble {
             }
             _ => None,
         };
+        // A traction ramp's breaking step is early-stopped: unless the crack was settled (or
+        // the fragments test stopped it at its first separation), its pieces are blobs of
+        // the runaway, not the floe's fragments, and are not recorded.
+        let runaway = report.fractured
+            && report.settle.is_empty()
+            && config.fracture.test == FractureTest::Paper
+            && report.steps.last().is_some_and(|s| !s.converged);
+        let (fragments, crack_length, fragment_areas) = if runaway {
+            (None, None, Vec::new())
+        } else {
+            (
+                Some(report.fragments.count),
+                Some(report.fragments.cracks.iter().map(|c| c.length).sum()),
+                report.fragments.areas.clone(),
+            )
+        };
         Ok(FloeResult {
             sample,
             critical_load: report.critical_load,
             fractured: report.fractured,
-            fragments: Some(report.fragments.count),
-            crack_length: Some(report.fragments.cracks.iter().map(|c| c.length).sum()),
-            fragment_areas: report.fragments.areas.clone(),
+            fragments,
+            crack_length,
+            fragment_areas,
             mean_thickness: report.thickness.mean,
             min_thickness: report.thickness.min,
             alpha: report.thickness.alpha,

@@ -57,17 +57,19 @@ pub struct FloeResult {
     pub critical_load: Option<f64>,
     pub fractured: bool,
     /// The number of pieces of the floe's final state ([`crate::post::fragments`]): 1 for a
-    /// floe that did not break. `None` in a record written by a floecrack from before the
-    /// column (its `results.csv` field is empty).
+    /// floe that did not break. `None` (its `results.csv` field empty) when the final state
+    /// is a traction ramp's early-stopped runaway, whose pieces are blobs (the crack was not
+    /// settled, `fracture.settle`), and in a record written by a floecrack from before the
+    /// column.
     #[serde(default)]
     pub fragments: Option<usize>,
     /// The total length of the cracks of the final state, m: the interfaces between the
     /// pieces and the cracks that stop inside the floe; 0 for a floe without damage below
-    /// the phase threshold. `None` in an older record, like `fragments`.
+    /// the phase threshold. `None` like `fragments`.
     #[serde(default)]
     pub crack_length: Option<f64>,
     /// The pieces' areas, m², in the order of [`crate::post::fragments::Fragments::pieces`]
-    /// (they tile the floe: their sum is its area); empty in an older record.
+    /// (they tile the floe: their sum is its area); empty where `fragments` is `None`.
     #[serde(default)]
     pub fragment_areas: Vec<f64>,
     /// ∫h/|Ω|, m.

@@ -69,6 +69,8 @@ pub fn line_config(base: &Config, height: f64) -> Result<Config, EnsembleError> 
     let mut c = base.clone();
     c.thickness.kind = ThicknessKind::Line;
     c.thickness.height = height;
+    // A sweep records critical loads, which settling the crack leaves unchanged.
+    c.fracture.settle = false;
     c.resolve();
     c.validate()?;
     Ok(c)
