@@ -231,3 +231,39 @@ fn the_plateau_stop_keeps_the_pieces_of_the_converged_crack() {
     let length: f64 = numbers(&quick, "cracks").iter().sum();
     assert_open_crack_cost(last["surface_energy"].as_f64().expect("energy"), length);
 }
+
+/// The area of the triangles with a node below s = 1/2 per metre of the pieces' cracks, m:
+/// the width of the crack band, for (settle) true and false, on the uniform 200 m floe.
+fn band_width(settle: bool) -> f64 {
+    let mut c = floecrack::config::Config::default();
+    c.floe.width = 200.0;
+    c.floe.height = 200.0;
+    c.mesh.nx = 40;
+    c.mesh.ny = 40;
+    c.fracture.settle = settle;
+    c.resolve();
+    let mut floe = floecrack::experiment::Floe::new(&c).expect("set-up");
+    let report = floe.run(|_, _| {}).expect("run");
+    let length: f64 = report.fragments.cracks.iter().map(|c| c.length).sum();
+    let mesh = floe.solver().mesh();
+    let s = floe.solver().phase_field();
+    let broken: f64 = (0..mesh.triangles().len())
+        .filter(|&t| mesh.triangles()[t].iter().any(|&n| s[n] < 0.5))
+        .map(|t| mesh.triangle_area(t))
+        .sum();
+    broken / length
+}
+
+#[test]
+fn a_settled_crack_band_is_as_wide_as_an_open_discrete_profile() {
+    // An open crack at 5 m cells is one element at s ≈ 0 between two lines of nodes at 0;
+    // the discrete 1D profile is above 1/2 at the next nodes (s₁ ≈ 0.9), so the triangles
+    // with a node below 1/2 are the three columns touching those lines: 15 m per metre of a
+    // crack along the mesh, more where it zigzags across the diagonals. The settled band
+    // must be within four cells (20 m); the early-stopped runaway's blobs are far wider.
+    let settled = band_width(true);
+    let runaway = band_width(false);
+    eprintln!("band widths: settled {settled} m, runaway {runaway} m");
+    assert!(settled > 5.0 && settled <= 20.0, "{settled}");
+    assert!(runaway > 2.0 * settled, "{runaway} against {settled}");
+}
