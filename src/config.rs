@@ -328,6 +328,9 @@ pub enum ThicknessKind {
     Segments,
     /// Gridded values from a file (`thickness.file`), interpolated bilinearly.
     Grid,
+    /// One value per mesh node (`thickness.file`, or given in memory by a library caller),
+    /// interpolated linearly on each triangle.
+    Nodal,
 }
 
 /// One explicit thin-ice segment: endpoints in metres, thickness along it in metres.
@@ -375,7 +378,8 @@ pub struct ThicknessConfig {
     pub angle_range: [f64; 2],
     /// `segments`: the explicit list.
     pub segments: Vec<SegmentConfig>,
-    /// `grid`: a CSV of x, y, h on a regular grid or an ESRI ASCII raster.
+    /// `grid`: a CSV of x, y, h on a regular grid or an ESRI ASCII raster; `nodal`: one
+    /// value per mesh node, a line each, in the mesh's node order.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub file: Option<String>,
 }
@@ -595,6 +599,17 @@ pub struct ConfigSource {
     pub overrides: Vec<String>,
 }
 
+/// What a library caller gives in memory instead of a file the configuration would name
+/// (the Python bindings' meshes and nodal thickness arrays): a mesh for `mesh.kind =
+/// "gmsh"` without `file`, nodal values for `thickness.kind = "nodal"` without `file`.
+/// They are checked as the files would be.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Supplied<'a> {
+    pub mesh: Option<&'a crate::mesh::Mesh>,
+    /// m, one value per node of the mesh, in its node order.
+    pub nodal_thickness: Option<&'a [f64]>,
+}
+
 /// The most lines of a random thickness network (`thickness.count`): each line is a band
 /// the mesh must resolve, so ten thousand already needs a mesh finer than any machine holds.
 pub const MAX_NETWORK_LINES: usize = 10_000;
@@ -662,6 +677,16 @@ impl Config {
 
     /// Like [`Config::load`], from text already in memory.
     pub fn from_source(source: &ConfigSource) -> Result<Config, ConfigError> {
+        Config::from_source_with(source, Supplied::default())
+    }
+
+    /// Like [`Config::from_source`], with a mesh or nodal thickness given in memory in
+    /// place of the files (see [`Supplied`]); the run then needs the same data
+    /// ([`crate::experiment::Floe::with_data`]).
+    pub fn from_source_with(
+        source: &ConfigSource,
+        supplied: Supplied<'_>,
+    ) -> Result<Config, ConfigError> {
         let mut table = toml::Table::new();
         if let Some((name, text)) = &source.file {
             // Deserialising the file alone first gives messages with its line numbers.
@@ -704,7 +729,9 @@ impl Config {
         config.resolve_files(&base).map_err(|e| source.locate(e))?;
         config.resolve();
         // The floe first: a bad polygon would otherwise show up as a strange default.
-        config.validate_floe().map_err(|e| source.locate(e))?;
+        config
+            .validate_floe_with(supplied)
+            .map_err(|e| source.locate(e))?;
         config.validate().map_err(|e| source.locate(e))?;
         Ok(config)
     }
@@ -1041,7 +1068,11 @@ impl Config {
         }
         if let Some(file) = self.thickness.file.clone() {
             let path = absolute(&file);
-            read_grid(&path)?;
+            if self.thickness.kind == ThicknessKind::Nodal {
+                read_nodal(&path)?;
+            } else {
+                read_grid(&path)?;
+            }
             self.thickness.file = Some(path);
         }
         let default_width = 2.0 * self.fine_cell_size();
@@ -1191,6 +1222,12 @@ impl Config {
     /// Checks the floe's shape, mesh and loads: the polygon, the patches the loads name, the
     /// points of forces, and the combinations of keys that cannot work.
     pub fn validate_floe(&self) -> Result<(), ConfigError> {
+        self.validate_floe_with(Supplied::default())
+    }
+
+    /// Like [`Config::validate_floe`], with a mesh or nodal thickness given in memory (see
+    /// [`Supplied`]) checked where the files would be.
+    pub fn validate_floe_with(&self, supplied: Supplied<'_>) -> Result<(), ConfigError> {
         let f = &self.floe;
         let m = &self.mesh;
         if f.shape == FloeShape::Polygon && f.outline.is_empty() {
@@ -1242,25 +1279,40 @@ impl Config {
                 "thickness.kind = \"grid\" needs `file` (a CSV of x, y, h or an ESRI ASCII raster)",
             ));
         }
-        if m.kind == MeshKind::Gmsh && m.file.is_none() {
+        if supplied.mesh.is_some() && (m.kind != MeshKind::Gmsh || m.file.is_some()) {
+            return Err(ConfigError::key(
+                "mesh.kind",
+                "a mesh given in memory takes mesh.kind = \"gmsh\" without `file`",
+            ));
+        }
+        if m.kind == MeshKind::Gmsh && m.file.is_none() && supplied.mesh.is_none() {
             return Err(ConfigError::key(
                 "mesh.file",
                 "mesh.kind = \"gmsh\" needs `file`",
             ));
         }
-        let gmsh_names = match (&m.kind, &m.file) {
-            (MeshKind::Gmsh, Some(file)) => {
-                let mesh = crate::mesh::gmsh::read_msh(Path::new(file))
-                    .map_err(|e| ConfigError::key("mesh.file", e.to_string()))?;
-                Some(
-                    mesh.patches()
-                        .iter()
-                        .map(|p| p.name.clone())
-                        .collect::<Vec<_>>(),
-                )
-            }
+        let gmsh_mesh = match (&m.kind, &m.file) {
+            (MeshKind::Gmsh, Some(file)) => Some(
+                crate::mesh::gmsh::read_msh(Path::new(file))
+                    .map_err(|e| ConfigError::key("mesh.file", e.to_string()))?,
+            ),
             _ => None,
         };
+        let mesh_nodes = match m.kind {
+            MeshKind::Structured => Some((m.nx as u128 + 1) * (m.ny as u128 + 1)),
+            MeshKind::Gmsh => gmsh_mesh
+                .as_ref()
+                .or(supplied.mesh)
+                .map(|mesh| mesh.node_count() as u128),
+            MeshKind::Delaunay => None,
+        };
+        self.validate_nodal_thickness(supplied, mesh_nodes)?;
+        let gmsh_names = gmsh_mesh.as_ref().or(supplied.mesh).map(|mesh| {
+            mesh.patches()
+                .iter()
+                .map(|p| p.name.clone())
+                .collect::<Vec<_>>()
+        });
         let names = self.patch_names().or(gmsh_names).unwrap_or_default();
         for (i, p) in f.patches.iter().enumerate() {
             if p.edges.is_empty() || p.name.is_empty() {
@@ -1437,6 +1489,90 @@ impl Config {
             ));
         }
         Ok(())
+    }
+
+    /// Checks `thickness.kind = "nodal"`: its values (the file's, or `supplied`) are finite
+    /// and positive, one per node of a mesh of `mesh_nodes` nodes (`None`: a Delaunay mesh,
+    /// whose nodes are not known before it is made, which is refused).
+    fn validate_nodal_thickness(
+        &self,
+        supplied: Supplied<'_>,
+        mesh_nodes: Option<u128>,
+    ) -> Result<(), ConfigError> {
+        let t = &self.thickness;
+        if t.kind != ThicknessKind::Nodal {
+            if supplied.nodal_thickness.is_some() {
+                return Err(ConfigError::key(
+                    "thickness.kind",
+                    "nodal thickness values given in memory take thickness.kind = \"nodal\"",
+                ));
+            }
+            return Ok(());
+        }
+        let Some(nodes) = mesh_nodes else {
+            return Err(ConfigError::key(
+                "thickness.kind",
+                "thickness.kind = \"nodal\" needs a mesh whose nodes are known in advance (mesh.kind = \"structured\" or \"gmsh\"); the nodes of mesh.kind = \"delaunay\" are not: give a `grid` thickness instead",
+            ));
+        };
+        match (&t.file, supplied.nodal_thickness) {
+            (Some(_), Some(_)) => Err(ConfigError::key(
+                "thickness.file",
+                "nodal thickness values given in memory take thickness.kind = \"nodal\" without `file`",
+            )),
+            (None, None) => Err(ConfigError::key(
+                "thickness.file",
+                "thickness.kind = \"nodal\" needs `file` (one thickness value in m a line, per mesh node)",
+            )),
+            (Some(file), None) => {
+                let values = read_nodal(file)?;
+                if values.len() as u128 > nodes {
+                    let (line, _) = values[nodes as usize];
+                    return Err(ConfigError {
+                        key: Some("thickness.file".to_string()),
+                        location: Some(format!("{file} line {line}")),
+                        message: format!(
+                            "value {} is one too many: the mesh has {nodes} nodes (one value a line, in the mesh's node order)",
+                            nodes + 1
+                        ),
+                    });
+                }
+                if (values.len() as u128) < nodes {
+                    return Err(ConfigError {
+                        key: Some("thickness.file".to_string()),
+                        location: Some(file.clone()),
+                        message: format!(
+                            "{} nodal thickness values for the {nodes} nodes of the mesh (one value a line, in the mesh's node order)",
+                            values.len()
+                        ),
+                    });
+                }
+                Ok(())
+            }
+            (None, Some(values)) => {
+                if values.len() as u128 != nodes {
+                    return Err(ConfigError {
+                        key: Some("thickness".to_string()),
+                        location: None,
+                        message: format!(
+                            "{} nodal values for the {nodes} nodes of the mesh (one per node, in the mesh's node order)",
+                            values.len()
+                        ),
+                    });
+                }
+                if let Some((node, h)) = values
+                    .iter()
+                    .enumerate()
+                    .find(|(_, h)| !(h.is_finite() && **h > 0.0))
+                {
+                    return Err(ConfigError::key(
+                        "thickness",
+                        format!("node {node} has thickness {h} m, not a positive finite number"),
+                    ));
+                }
+                Ok(())
+            }
+        }
     }
 
     /// Settings that have no effect or are likely a mistake, each saying what will happen
@@ -1713,6 +1849,18 @@ pub fn read_grid(path: &str) -> Result<crate::grid::Grid, ConfigError> {
         key: Some("thickness.file".to_string()),
         location: Some(path.to_string()),
         message: e.to_string(),
+    })
+}
+
+/// Reads a file of nodal thickness values (`thickness.kind = "nodal"`), with errors naming
+/// `thickness.file`, the file and the line; each value with its line.
+pub fn read_nodal(path: &str) -> Result<Vec<(usize, f64)>, ConfigError> {
+    let text = crate::input::read_text(std::path::Path::new(path), crate::input::DATA_LIMIT)
+        .map_err(|e| ConfigError::key("thickness.file", format!("cannot read `{path}`: {e}")))?;
+    crate::thickness::parse_nodal_values(&text).map_err(|e| ConfigError {
+        key: Some("thickness.file".to_string()),
+        location: Some(format!("{path} line {}", e.line)),
+        message: e.message,
     })
 }
 

@@ -167,7 +167,7 @@ pub fn thickness_field_in(config: &Config, inside: impl Fn([f64; 2]) -> bool) ->
                 height: s.height,
             })
             .collect(),
-        ThicknessKind::Grid => Vec::new(),
+        ThicknessKind::Grid | ThicknessKind::Nodal => Vec::new(),
     };
     // The configuration has read the file once already (and refused it if bad).
     let grid = match (&t.kind, &t.file) {
@@ -326,11 +326,52 @@ pub fn floe_mesh(config: &Config, segments: &[Segment]) -> Result<Mesh, ProblemE
     }
 }
 
-/// The problem of a validated, resolved configuration. Without `[[loads]]`: the paper's
+/// Data a library caller gives in memory instead of the files a configuration would name
+/// (the Python bindings' arrays): the mesh of `mesh.kind = "gmsh"` without `file`, the
+/// values of `thickness.kind = "nodal"` without `file`. The configuration is checked against
+/// it by [`Config::from_source_with`] (with [`FloeData::supplied`]).
+#[derive(Debug, Clone, Default)]
+pub struct FloeData {
+    pub mesh: Option<Mesh>,
+    /// m, one value per node of the mesh, in its node order.
+    pub nodal_thickness: Option<Vec<f64>>,
+}
+
+impl FloeData {
+    /// The data as the configuration's checks take it.
+    pub fn supplied(&self) -> crate::config::Supplied<'_> {
+        crate::config::Supplied {
+            mesh: self.mesh.as_ref(),
+            nodal_thickness: self.nodal_thickness.as_deref(),
+        }
+    }
+}
+
+/// The problem of a validated, resolved configuration (see [`paper_problem_with`]).
+pub fn paper_problem(config: &Config) -> Result<PaperProblem, ProblemError> {
+    paper_problem_with(config, FloeData::default())
+}
+
+/// The problem of a validated, resolved configuration, with `data` in place of the files it
+/// would name (see [`FloeData`]). Without `[[loads]]`: the paper's
 /// conditions, the `right` patch clamped (or on rollers) and the `left` patch loaded; a
 /// traction ramp's load is the unit traction 1 N/m along −x, so the load factor is L in N/m.
 /// With `[[loads]]`: those loads, at load factor 1, and the support of `boundary.support`.
-pub fn paper_problem(config: &Config) -> Result<PaperProblem, ProblemError> {
+pub fn paper_problem_with(config: &Config, data: FloeData) -> Result<PaperProblem, ProblemError> {
+    let in_memory_mesh = config.mesh.kind == MeshKind::Gmsh && config.mesh.file.is_none();
+    if data.mesh.is_some() != in_memory_mesh {
+        return Err(ProblemError::Mismatch(
+            "a mesh is given in memory exactly when mesh.kind = \"gmsh\" has no `file`"
+                .to_string(),
+        ));
+    }
+    let nodal = config.thickness.kind == ThicknessKind::Nodal;
+    if data.nodal_thickness.is_some() != (nodal && config.thickness.file.is_none()) {
+        return Err(ProblemError::Mismatch(
+            "nodal thickness values are given in memory exactly when thickness.kind = \"nodal\" has no `file`"
+                .to_string(),
+        ));
+    }
     // Thin-ice segments first: the Delaunay mesh refines around them. A polygon floe draws
     // its random centres inside the polygon.
     let field = match (config.floe.shape, config.mesh.kind) {
@@ -342,7 +383,10 @@ pub fn paper_problem(config: &Config) -> Result<PaperProblem, ProblemError> {
         }
         _ => thickness_field(config),
     };
-    let mesh = floe_mesh(config, &field.segments)?;
+    let mesh = match data.mesh {
+        Some(mesh) => mesh,
+        None => floe_mesh(config, &field.segments)?,
+    };
     let field = if config.mesh.kind == MeshKind::Gmsh && config.thickness.kind == ThicknessKind::Dfn
     {
         thickness_field_in(config, |x| mesh.contains(x))
@@ -367,9 +411,20 @@ pub fn paper_problem(config: &Config) -> Result<PaperProblem, ProblemError> {
             "the thickness grid cannot be read".to_string(),
         ));
     }
-    let thickness = Thickness::Field {
-        field: field.clone(),
-        sampling: config.thickness.sampling,
+    let thickness = match (data.nodal_thickness, &config.thickness.file) {
+        (Some(values), _) => Thickness::Nodal(values),
+        // The configuration has read the file once already (and refused it if bad).
+        (None, Some(file)) if nodal => Thickness::Nodal(
+            crate::config::read_nodal(file)
+                .map_err(|e| ProblemError::Mismatch(e.to_string()))?
+                .into_iter()
+                .map(|(_, h)| h)
+                .collect(),
+        ),
+        _ => Thickness::Field {
+            field: field.clone(),
+            sampling: config.thickness.sampling,
+        },
     };
     let mut problem =
         Problem::new(mesh, thickness, Material::from(&config.material)).model(ModelOptions {
@@ -504,6 +559,10 @@ pub fn paper_problem(config: &Config) -> Result<PaperProblem, ProblemError> {
 /// A floe set up for a run: the configuration, its problem and the solver.
 pub struct Floe {
     config: Config,
+    /// Whether the mesh and the nodal thickness were given in memory ([`FloeData`]): the
+    /// configuration names no file for them, so a record of the run writes them.
+    mesh_in_memory: bool,
+    thickness_in_memory: bool,
     thickness: ThicknessField,
     probe: Vec<f64>,
     solver: Staggered,
@@ -516,11 +575,20 @@ pub struct Floe {
 impl Floe {
     /// Builds everything a run needs from a validated, resolved configuration.
     pub fn new(config: &Config) -> Result<Floe, SolverError> {
+        Floe::with_data(config, FloeData::default())
+    }
+
+    /// Like [`Floe::new`], with a mesh or nodal thickness given in memory in place of the
+    /// files the configuration would name (see [`FloeData`]; the configuration is checked
+    /// against it by [`Config::from_source_with`]).
+    pub fn with_data(config: &Config, data: FloeData) -> Result<Floe, SolverError> {
+        let mesh_in_memory = data.mesh.is_some();
+        let thickness_in_memory = data.nodal_thickness.is_some();
         let PaperProblem {
             problem,
             probe,
             field: thickness,
-        } = paper_problem(config)?;
+        } = paper_problem_with(config, data)?;
         let options = SolverOptions {
             elasticity: config.solver.elasticity_solver,
             phase: config.solver.phase_solver,
@@ -584,6 +652,8 @@ impl Floe {
         }
         Ok(Floe {
             config: config.clone(),
+            mesh_in_memory,
+            thickness_in_memory,
             thickness,
             probe,
             solver,
@@ -612,6 +682,17 @@ impl Floe {
     /// The configuration of the run.
     pub fn config(&self) -> &Config {
         &self.config
+    }
+
+    /// Whether the mesh was given in memory ([`FloeData::mesh`]), so that no file holds it.
+    pub fn mesh_in_memory(&self) -> bool {
+        self.mesh_in_memory
+    }
+
+    /// Whether the nodal thickness was given in memory ([`FloeData::nodal_thickness`]), so
+    /// that no file holds it.
+    pub fn thickness_in_memory(&self) -> bool {
+        self.thickness_in_memory
     }
 
     /// The fragment options of the run's mesh and `[fracture]`.

@@ -383,6 +383,7 @@ pub fn thickness_label(config: &Config) -> String {
         ThicknessKind::Dfn => format!("random network, seed {}", t.seed),
         ThicknessKind::Segments => format!("{} segments", t.segments.len()),
         ThicknessKind::Grid => "gridded".to_string(),
+        ThicknessKind::Nodal => "nodal values".to_string(),
     }
 }
 

@@ -175,6 +175,7 @@ pub fn check_config(base: &Config) -> Result<(), GalleryError> {
             ThicknessKind::Segments => "segments",
             ThicknessKind::Dfn => "dfn",
             ThicknessKind::Grid => "grid",
+            ThicknessKind::Nodal => "nodal",
         };
         return Err(GalleryError::NotRandom(kind.to_string()));
     }

@@ -233,6 +233,8 @@ pub enum ProblemError {
     BadThickness { node: usize, value: f64 },
     #[error("the mesh could not be made: {0}")]
     Mesh(String),
+    #[error("the data given does not match the configuration: {0}")]
+    Mismatch(String),
     #[error(
         "the thickness grid has no value at the floe's node {at:?} (outside the grid or next to NODATA)"
     )]

@@ -116,7 +116,39 @@ pub fn run_recorded(
     Ok(RecordedRun { report, picture })
 }
 
-/// Writes the outputs of a finished run of `floe` (its `report`) into `dir`: `config.toml`,
+/// The file a record writes the mesh of a floe given in memory to, next to `config.toml`.
+pub const MESH_FILE: &str = "mesh.msh";
+
+/// The file a record writes the nodal thickness of a floe given in memory to.
+pub const THICKNESS_FILE: &str = "thickness.csv";
+
+/// The configuration `config.toml` records for `floe`: its own, with a mesh or nodal
+/// thickness given in memory written into `dir` ([`MESH_FILE`], [`THICKNESS_FILE`]) and
+/// named relative to it, so that `floecrack run dir/config.toml` runs the same floe.
+fn recorded_config(floe: &Floe, dir: &Path) -> Result<crate::config::Config, OutputError> {
+    let mut config = floe.config().clone();
+    if floe.mesh_in_memory() {
+        let path = dir.join(MESH_FILE);
+        let text = crate::mesh::gmsh::msh_text(floe.solver().mesh()).map_err(|e| {
+            OutputError::Write {
+                path: path.clone(),
+                message: e.to_string(),
+            }
+        })?;
+        output::write_atomic(&path, text.as_bytes())?;
+        config.mesh.file = Some(MESH_FILE.to_string());
+    }
+    if floe.thickness_in_memory() {
+        let text =
+            crate::thickness::nodal_values_text(&floe.solver().elements().nodal_thickness);
+        output::write_atomic(&dir.join(THICKNESS_FILE), text.as_bytes())?;
+        config.thickness.file = Some(THICKNESS_FILE.to_string());
+    }
+    Ok(config)
+}
+
+/// Writes the outputs of a finished run of `floe` (its `report`) into `dir`: `config.toml`
+/// (and the data of a floe given in memory, see [`recorded_config`]),
 /// with `fields` `fields.vtu`, the pictures, `fragments.geojson` when the floe broke and,
 /// last, `summary.json`. Returns the picture of the final state. [`run_recorded`] ends with
 /// it; a caller that ran the floe itself (the Python bindings) writes the same files.
@@ -127,7 +159,7 @@ pub fn write_outputs(
     fields: bool,
 ) -> Result<FloePicture, RecordError> {
     let config = floe.config();
-    output::write_config(&dir.join("config.toml"), config)?;
+    output::write_config(&dir.join("config.toml"), &recorded_config(floe, dir)?)?;
     if fields {
         output::write_fields(&dir.join("fields.vtu"), floe)?;
     }

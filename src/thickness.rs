@@ -51,6 +51,54 @@ impl Thickness {
     }
 }
 
+/// Why a file of nodal thickness values was refused: the line (1-based) and what.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("line {line}: {message}")]
+pub struct NodalValuesError {
+    pub line: usize,
+    pub message: String,
+}
+
+/// Reads nodal thickness values (m, `thickness.kind = "nodal"`): one value a line, in the
+/// mesh's node order; blank lines and lines starting with `#` are skipped. Every value must
+/// be a finite positive number. Returns each value with its 1-based line.
+pub fn parse_nodal_values(text: &str) -> Result<Vec<(usize, f64)>, NodalValuesError> {
+    let mut values = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.is_empty() || t.starts_with('#') {
+            continue;
+        }
+        let fail = |message: String| NodalValuesError {
+            line: i + 1,
+            message,
+        };
+        let h: f64 = t.parse().map_err(|_| {
+            fail(format!(
+                "`{t}` is not a number (one thickness value in m a line)"
+            ))
+        })?;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(fail(format!(
+                "the thickness {t} m of node {} is not a positive finite number",
+                values.len()
+            )));
+        }
+        values.push((i + 1, h));
+    }
+    Ok(values)
+}
+
+/// The text of a nodal thickness file that [`parse_nodal_values`] reads back exactly: a
+/// comment line, then one value a line (Rust's shortest round-trip form).
+pub fn nodal_values_text(values: &[f64]) -> String {
+    let mut text = String::from("# thickness h (m) at each mesh node, in the mesh's node order\n");
+    for h in values {
+        text.push_str(&format!("{h:?}\n"));
+    }
+    text
+}
+
 /// A straight thin-ice feature: endpoints in m, thickness along it in m.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Segment {
@@ -278,6 +326,22 @@ mod tests {
         assert!((field.evaluate([600.0, 500.0]) - 0.5).abs() < 1e-14);
         assert_eq!(field.most_vertical(), Some(1));
         assert!((field.alpha() - 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn nodal_values_round_trip_and_bad_lines_are_named() {
+        let values = [1.0, 0.1 + 0.2, 2.5e-3];
+        let read = parse_nodal_values(&nodal_values_text(&values)).unwrap();
+        assert_eq!(read.iter().map(|v| v.1).collect::<Vec<_>>(), values);
+        assert_eq!(read[0].0, 2);
+        let e = parse_nodal_values("1\n\n# c\n1.5\noops\n").unwrap_err();
+        assert_eq!(e.line, 5);
+        assert!(e.message.contains("`oops`"), "{e}");
+        for bad in ["-1", "0", "NaN", "inf"] {
+            let e = parse_nodal_values(&format!("1\n{bad}\n")).unwrap_err();
+            assert_eq!(e.line, 2, "{bad}");
+            assert!(e.to_string().contains(bad) && e.message.contains("node 1"), "{e}");
+        }
     }
 
     #[test]

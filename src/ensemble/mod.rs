@@ -214,7 +214,7 @@ impl Ensemble {
         if variant == Some(Variant::MostVertical) {
             let t = &config.thickness;
             let has_segments = match t.kind {
-                ThicknessKind::Uniform | ThicknessKind::Grid => false,
+                ThicknessKind::Uniform | ThicknessKind::Grid | ThicknessKind::Nodal => false,
                 ThicknessKind::Dfn => t.count > 0,
                 ThicknessKind::Line | ThicknessKind::Segments => true,
             };
