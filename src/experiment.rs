@@ -723,6 +723,13 @@ impl Floe {
         protocols::check_elastic(&mut self.solver)
     }
 
+    /// Sets the flag that stops a run ([`Floe::run`]) within one staggered iteration once
+    /// another thread raises it: the run then returns [`SolverError::Cancelled`]. `None`
+    /// (the default): nothing stops it.
+    pub fn set_cancel(&mut self, cancel: Option<crate::solver::Cancel>) {
+        self.solver.set_cancel(cancel);
+    }
+
     /// The weights of the force reported as each step's `reaction`.
     pub fn probe(&self) -> &[f64] {
         &self.probe
@@ -797,6 +804,7 @@ impl Floe {
                     critical,
                     &self.probe,
                     &settle_options,
+                    self.solver.cancel(),
                 )?;
                 if !outcome.separated {
                     warnings.push(format!(

@@ -8,7 +8,7 @@
 use crate::post;
 use crate::problem::Problem;
 use crate::solver::{
-    Irreversibility, Outcome, Snapshot, SolverError, SolverOptions, Staggered, StopCriteria,
+    Cancel, Irreversibility, Outcome, Snapshot, SolverError, SolverOptions, Staggered, StopCriteria,
 };
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -462,7 +462,8 @@ pub struct SettleOutcome {
 /// and the force through the loaded dofs below its fraction of the intact floe's at the same
 /// displacement). Under displacement control the broken-off part stays held, so every step
 /// is well posed. Every step is committed. Returns the solver of the displacement-controlled problem, holding the
-/// settled state, and the steps.
+/// settled state, and the steps. `cancel` stops its iterations as [`Staggered::minimise`]
+/// says (and is set on the solver returned).
 pub fn settle(
     problem: &Problem,
     solver_options: SolverOptions,
@@ -470,6 +471,7 @@ pub fn settle(
     critical: f64,
     probe: &[f64],
     options: &SettleOptions,
+    cancel: Option<&Cancel>,
 ) -> Result<(Staggered, SettleOutcome), SolverError> {
     let f = problem.nodal_loads()?;
     let largest = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -520,6 +522,7 @@ pub fn settle(
         }
     }
     let mut solver = Staggered::new(controlled, solver_options)?;
+    solver.set_cancel(cancel.cloned());
     // The intact floe's force at the reference displacement (s = 1, the fresh state).
     solver.set_load_factor(1.0);
     solver.solve_displacement()?;

@@ -702,6 +702,7 @@ fn a_settled_crack_keeps_the_bound_of_the_last_load_held() {
         critical,
         &paper.probe,
         &settle,
+        None,
     )
     .unwrap();
     assert!(outcome.separated, "{:?}", outcome.steps.last());

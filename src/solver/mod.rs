@@ -43,6 +43,33 @@ pub enum SolverError {
     Problem(#[from] ProblemError),
     #[error("the bound-constrained phase-field solve did not converge in {0} steps")]
     BoundNotConverged(usize),
+    /// The caller's [`Cancel`] flag was raised: the iteration stopped where it was.
+    #[error("the run was cancelled")]
+    Cancelled,
+}
+
+/// A flag another thread raises to stop a run: [`Staggered::minimise`] looks at it before
+/// every staggered iteration and returns [`SolverError::Cancelled`] once it is raised, so a
+/// long load step stops within one iteration (an interactive caller's Ctrl-C). Clones share
+/// the flag.
+#[derive(Debug, Clone, Default)]
+pub struct Cancel(std::sync::Arc<std::sync::atomic::AtomicBool>);
+
+impl Cancel {
+    /// A flag not raised yet.
+    pub fn new() -> Cancel {
+        Cancel::default()
+    }
+
+    /// Raises the flag.
+    pub fn cancel(&self) {
+        self.0.store(true, std::sync::atomic::Ordering::SeqCst);
+    }
+
+    /// Whether the flag was raised.
+    pub fn is_cancelled(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::SeqCst)
+    }
 }
 
 /// The irreversibility of the phase field across load steps (MODEL.md, Irreversibility).
@@ -284,6 +311,8 @@ pub struct Staggered {
     history: Vec<f64>,
     /// `bound`: the phase field of the last accepted step, per node; empty otherwise.
     committed_phase: Vec<f64>,
+    /// The caller's flag that stops [`Staggered::minimise`] (none: it runs to its end).
+    cancel: Option<Cancel>,
 }
 
 impl Staggered {
@@ -371,7 +400,19 @@ impl Staggered {
             elasticity,
             phase,
             state,
+            cancel: None,
         })
+    }
+
+    /// Sets the flag that stops [`Staggered::minimise`] before its next iteration (`None`:
+    /// nothing stops it).
+    pub fn set_cancel(&mut self, cancel: Option<Cancel>) {
+        self.cancel = cancel;
+    }
+
+    /// The flag that stops [`Staggered::minimise`], if any.
+    pub fn cancel(&self) -> Option<&Cancel> {
+        self.cancel.as_ref()
     }
 
     /// The solver's options.
@@ -629,7 +670,8 @@ impl Staggered {
     }
 
     /// Runs staggered iterations (a), (b) until max|s − s_prev| < ϵ, `max_iterations` are
-    /// done, or `stop` (asked after every iteration) says to end. With Anderson
+    /// done, or `stop` (asked after every iteration) says to end; the [`Cancel`] flag, if
+    /// set and raised, ends it before any iteration with [`SolverError::Cancelled`]. With Anderson
     /// acceleration, s_prev is the iterate the last iteration started from and the next
     /// iterate combines the history; the state left is always a plain half-step pair
     /// (u = U(s_prev), s = S(u)).
@@ -657,6 +699,9 @@ impl Staggered {
         // which the accelerated iterate must not exceed once its u is known.
         let mut potential_to_beat: Option<f64> = None;
         while outcome.iterations < criteria.max_iterations {
+            if self.cancel.as_ref().is_some_and(Cancel::is_cancelled) {
+                return Err(SolverError::Cancelled);
+            }
             self.solve_displacement()?;
             if let Some(plain) = potential_to_beat.take() {
                 // Energy safeguard: plain alternation never raises Π, so an extrapolated
@@ -788,5 +833,34 @@ impl Staggered {
     /// The driving density of the last phase-field solve, per element, per metre of thickness.
     pub fn driving_density(&self) -> &[f64] {
         &self.driving
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::{Diagonal, Mesh};
+    use crate::problem::{Component, Dirichlet, Load};
+    use crate::thickness::Thickness;
+
+    #[test]
+    fn a_raised_cancel_flag_stops_the_iteration() {
+        let mesh = Mesh::rectangle(100.0, 100.0, 4, 4, Diagonal::Right);
+        let problem = Problem::new(mesh, Thickness::uniform(1.0), Material::default())
+            .dirichlet(Dirichlet::patch("right", Component::Both, 0.0))
+            .load(Load::traction("left", [-1.0, 0.0]));
+        let mut solver = Staggered::new(problem, SolverOptions::plain()).unwrap();
+        solver.set_load_factor(1e4);
+        let cancel = Cancel::new();
+        solver.set_cancel(Some(cancel.clone()));
+        let criteria = StopCriteria::plain(1e-6, 100);
+        // Not raised: the step runs (and converges, well below the critical load).
+        assert!(solver.minimise(criteria, |_| false).unwrap().converged);
+        // Raised by a clone: the next step stops before its first iteration.
+        cancel.cancel();
+        assert!(matches!(
+            solver.minimise(criteria, |_| false),
+            Err(SolverError::Cancelled)
+        ));
     }
 }
