@@ -25,6 +25,8 @@ import math
 import os
 import tempfile
 
+import numpy as np
+
 from . import _native
 from ._native import NumericalError
 
@@ -95,37 +97,31 @@ def _is_nodal(thickness):
             and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in thickness))
 
 
-def _nodal_grid(values, width, height, nx, ny, folder):
-    """The ``[thickness]`` section of nodal values on the structured rectangle: a ``grid``
-    CSV file in ``folder`` with one ``x, y, h`` row per node, at the mesh's own coordinates
-    (so that the bilinear grid gives back the values at the nodes)."""
-    if hasattr(values, "tolist"):
-        values = values.tolist()
-    flat = values
-    if values and isinstance(values[0], list):
-        if len(values) != ny + 1 or any(len(row) != nx + 1 for row in values):
-            raise ValueError(f"`thickness`: a 2D array of nodal values must be "
-                             f"({ny + 1}, {nx + 1}), (ny + 1, nx + 1)")
-        flat = [v for row in values for v in row]
+def _nodal_values(values, shape=None):
+    """Nodal thickness values (m) as a float64 (n,) array: from an (n,) array or list, or
+    an array of the structured mesh's ``shape`` (ny + 1, nx + 1). The values themselves
+    (one per node, finite, positive) are checked by the configuration."""
     try:
-        flat = [float(v) for v in flat]
+        array = np.asarray(values, dtype=np.float64)
     except (TypeError, ValueError):
         raise TypeError("`thickness`: nodal values must be numbers") from None
-    if len(flat) != (nx + 1) * (ny + 1):
-        raise ValueError(f"`thickness`: {len(flat)} nodal values for the "
-                         f"{(nx + 1) * (ny + 1)} nodes of the {nx} × {ny} mesh")
-    for k, h in enumerate(flat):
-        if not math.isfinite(h) or h <= 0.0:
-            raise ValueError(f"`thickness`: node {k} has thickness {h!r}, not a positive number")
-    path = os.path.join(folder, "thickness.csv")
-    with open(path, "w", encoding="utf-8") as f:
-        f.write("x,y,h\n")
-        for j in range(ny + 1):
-            for i in range(nx + 1):
-                x = width * float(i) / float(nx)
-                y = height * float(j) / float(ny)
-                f.write(f"{x!r},{y!r},{flat[j * (nx + 1) + i]!r}\n")
-    return {"kind": "grid", "file": path}
+    if array.ndim == 2 and shape is not None:
+        if array.shape != shape:
+            raise ValueError(f"`thickness`: a 2D array of nodal values must be {shape}, "
+                             f"(ny + 1, nx + 1); got {array.shape}")
+        array = array.reshape(-1)
+    if array.ndim != 1:
+        raise ValueError(f"`thickness`: nodal values must be an (n,) array, one per node; "
+                         f"got the shape {array.shape}")
+    return np.ascontiguousarray(array)
+
+
+_NODAL_NEEDS_A_MESH = (
+    "`thickness`: nodal values need a mesh whose nodes are known before the run, and the "
+    "Delaunay mesh of a polygon is made by the run; give the mesh (Floe.from_mesh or "
+    "Floe.from_gmsh with the same thickness array) or a gridded thickness "
+    "({\"kind\": \"grid\", \"file\": ...}: x, y, h rows, interpolated anywhere)"
+)
 
 
 def _thickness(thickness):
@@ -133,8 +129,7 @@ def _thickness(thickness):
     if thickness is None:
         return None
     if _is_nodal(thickness):
-        raise TypeError("`thickness`: nodal values are taken by Floe.rectangle; on other "
-                        "meshes give a `grid` thickness file ({\"kind\": \"grid\", \"file\": ...})")
+        raise ValueError(_NODAL_NEEDS_A_MESH)
     if isinstance(thickness, bool):
         raise TypeError("`thickness`: expected a number, a dict or a list of segments")
     if isinstance(thickness, (int, float)):
@@ -175,8 +170,9 @@ def _ramp_steps(config):
         return None
 
 
-def _progress(progress, config):
-    """The native step callback for ``progress`` and a function that ends the display.
+def _progress(progress, resolved):
+    """The native step callback for ``progress`` and a function that ends the display;
+    ``resolved()`` gives the resolved configuration (for the number of steps).
 
     ``None`` or ``True``: a tqdm bar when tqdm is installed (nothing otherwise); ``False``:
     nothing; a callable: called as ``progress(index, step)`` after every load step, with
@@ -191,7 +187,7 @@ def _progress(progress, config):
         from tqdm.auto import tqdm
     except ImportError:
         return None, lambda: None
-    total = _ramp_steps(json.loads(_native.resolve(config)))
+    total = _ramp_steps(resolved())
     bar = tqdm(total=total, unit="step", desc="floecrack", leave=False)
 
     def update(index, text):
@@ -203,69 +199,37 @@ def _progress(progress, config):
     return update, bar.close
 
 
-def _run_with_progress(progress, config, start):
+def _run_with_progress(progress, resolved, start):
     """Calls ``start(callback)`` with the step callback of ``progress`` (see
     :func:`_progress`), closing the display however the run ends."""
-    callback, close = _progress(progress, config)
+    callback, close = _progress(progress, resolved)
     try:
         return start(callback)
     finally:
         close()
 
 
-def _write_msh(path, nodes, triangles, patches):
-    """Writes a Gmsh MSH 4.1 ASCII file of a triangulation: ``nodes`` (n, 2), ``triangles``
-    (m, 3) 0-based, ``patches`` {name: (k, 2) boundary edges}, each a 1D physical group."""
-    names = list(patches)
-    lo = [min(p[i] for p in nodes) for i in range(2)]
-    hi = [max(p[i] for p in nodes) for i in range(2)]
-    box = f"{lo[0]!r} {lo[1]!r} 0 {hi[0]!r} {hi[1]!r} 0"
-    out = ["$MeshFormat", "4.1 0 8", "$EndMeshFormat", "$PhysicalNames", str(len(names) + 1)]
-    out += [f'1 {k + 1} "{name}"' for k, name in enumerate(names)]
-    out += [f'2 {len(names) + 1} "floe"', "$EndPhysicalNames", "$Entities",
-            f"0 {len(names)} 1 0"]
-    out += [f"{k + 1} {box} 1 {k + 1} 0" for k in range(len(names))]
-    out += [f"1 {box} 1 {len(names) + 1} 0", "$EndEntities", "$Nodes",
-            f"1 {len(nodes)} 1 {len(nodes)}", f"2 1 0 {len(nodes)}"]
-    out += [str(k + 1) for k in range(len(nodes))]
-    out += [f"{x!r} {y!r} 0" for x, y in nodes]
-    edges = sum(len(patches[name]) for name in names)
-    total = edges + len(triangles)
-    out += ["$EndNodes", "$Elements", f"{len(names) + 1} {total} 1 {total}"]
-    tag = 1
-    for k, name in enumerate(names):
-        out.append(f"1 {k + 1} 1 {len(patches[name])}")
-        for a, b in patches[name]:
-            out.append(f"{tag} {a + 1} {b + 1}")
-            tag += 1
-    out.append(f"2 1 2 {len(triangles)}")
-    for a, b, c in triangles:
-        out.append(f"{tag} {a + 1} {b + 1} {c + 1}")
-        tag += 1
-    out.append("$EndElements")
-    with open(path, "w", encoding="utf-8") as f:
-        f.write("\n".join(out) + "\n")
-
-
-def _index_rows(array, columns, argument):
-    """The rows of an integer array of ``columns`` columns as lists of Python ints."""
-    if hasattr(array, "tolist"):
-        array = array.tolist()
+def _index_array(array, columns, argument):
+    """An integer array of ``columns`` columns (node indices) as an int64 (k, columns) array;
+    floats are taken when they are whole numbers."""
     try:
-        rows = [list(row) for row in array]
-    except TypeError:
-        raise TypeError(f"`{argument}`: expected an (k, {columns}) array of integers") from None
-    for k, row in enumerate(rows):
-        if len(row) != columns:
-            raise ValueError(f"`{argument}`: row {k} has {len(row)} columns, expected {columns}")
-        for v in row:
-            if isinstance(v, bool) or not isinstance(v, int) and not (
-                    isinstance(v, float) and v.is_integer()):
-                raise TypeError(f"`{argument}`: row {k} holds {v!r}, not an index")
-        rows[k] = [int(v) for v in row]
-        if any(v < 0 for v in rows[k]):
-            raise ValueError(f"`{argument}`: row {k} holds a negative index")
-    return rows
+        a = np.asarray(array)
+    except (TypeError, ValueError):
+        a = None
+    if a is not None and a.size == 0:
+        a = a.reshape(0, columns)
+    if a is None or a.ndim != 2 or a.shape[1] != columns:
+        shape = None if a is None else a.shape
+        raise ValueError(f"`{argument}`: expected a (k, {columns}) array of node indices, "
+                         f"got the shape {shape}")
+    if a.dtype.kind == "b" or a.dtype.kind not in "iuf":
+        raise TypeError(f"`{argument}`: expected node indices (integers), got {a.dtype}")
+    if a.dtype.kind == "f" and not np.all(np.isfinite(a) & (a == np.round(a))):
+        k = int(np.flatnonzero(~(np.isfinite(a) & (a == np.round(a))).all(axis=1))[0])
+        raise TypeError(f"`{argument}`: row {k} holds {a[k].tolist()!r}, not node indices")
+    if a.dtype.kind == "u" and a.size and a.max() > np.iinfo(np.int64).max:
+        raise ValueError(f"`{argument}`: an index is beyond any mesh")
+    return np.ascontiguousarray(a, dtype=np.int64)
 
 
 class Floe:
@@ -289,11 +253,31 @@ class Floe:
             raise TypeError(
                 f"`config`: expected a dict of configuration sections, got {type(config).__name__}"
             )
+        self._setup(config, sections)
+
+    def _setup(self, config, sections, mesh=None, nodal=None, files=None):
+        """Holds ``config`` updated by ``sections``, the in-memory mesh (nodes, triangles,
+        patches arrays) and nodal thickness if any, and the folder of contacts tables;
+        validates them all."""
         if isinstance(sections.get("loading"), str):
             sections["loading"] = {"kind": sections["loading"]}
         self._config = _merge(copy.deepcopy(config or {}), sections)
-        self._files = None
-        _native.resolve(self._config)
+        self._mesh = mesh
+        self._nodal = nodal
+        self._files = files
+        _native.resolve(self._config, *self._data(self._config))
+
+    def _data(self, config):
+        """The in-memory mesh and nodal thickness that ``config`` (the floe's, updated for a
+        run) uses: the mesh while ``mesh.kind`` is "gmsh" without a file, the values while
+        ``thickness.kind`` is "nodal" without a file."""
+        mesh_section = config.get("mesh") or {}
+        thickness_section = config.get("thickness") or {}
+        mesh = self._mesh if (mesh_section.get("kind") == "gmsh"
+                              and mesh_section.get("file") is None) else None
+        nodal = self._nodal if (thickness_section.get("kind") == "nodal"
+                                and thickness_section.get("file") is None) else None
+        return mesh, nodal
 
     @classmethod
     def rectangle(cls, width=1000.0, height=1000.0, nx=200, ny=200, *, thickness=None,
@@ -305,7 +289,9 @@ class Floe:
         "count": 10, "seed": 3}`` for the random network), a list of thin-ice segments
         ``(a, b, height)``, or a numpy array of nodal values (m): (n,) in the order of
         :attr:`Result.nodes` (row by row from the lower-left corner, x fastest) or
-        (ny + 1, nx + 1); it becomes a ``grid`` thickness on exactly the mesh's nodes. ``loads``: a list of ``[[loads]]`` dicts (``{"kind": "traction",
+        (ny + 1, nx + 1), interpolated linearly on each triangle (``thickness.kind =
+        "nodal"``, held in memory; :meth:`Result.write` writes it to ``thickness.csv``).
+        ``loads``: a list of ``[[loads]]`` dicts (``{"kind": "traction",
         "patch": "left", "traction": [-1.0, 0.0]}``); without them the paper's conditions
         apply (right edge clamped, left edge loaded). ``contacts``: an (n, 7) array of a
         discrete-element model's rows ``other_id, Fx, Fy, px, py, torque, overlap``, each a
@@ -316,13 +302,11 @@ class Floe:
         """
         config = {"floe": {"shape": "rectangle", "width": width, "height": height},
                   "mesh": {"kind": "structured", "nx": nx, "ny": ny}}
-        files = None
-        if _is_nodal(thickness):
-            files = tempfile.TemporaryDirectory(prefix="floecrack-floe-")
-            config["thickness"] = _nodal_grid(thickness, width, height, nx, ny, files.name)
-            thickness = None
+        shape = None
+        if isinstance(nx, int) and isinstance(ny, int):
+            shape = (ny + 1, nx + 1)
         return cls._made(config, thickness, loads, support, sections, contacts, contact_width,
-                         files)
+                         shape=shape)
 
     @classmethod
     def from_polygon(cls, geometry, cell_size=None, fine_cell_size=None, *, patches=None,
@@ -337,8 +321,12 @@ class Floe:
         outline edges, ``{"left": [3], "right": [1]}`` (edge k joins vertex k and k + 1; the
         boundary also has ``edge-k`` patches). Without ``loads`` the paper's conditions apply
         on the patches ``left`` and ``right``, which the polygon must then name. The other
-        arguments are those of :meth:`rectangle`.
+        arguments are those of :meth:`rectangle`, but ``thickness`` cannot be nodal values
+        (``ValueError``): the mesh is made by the run, so its nodes are not known; mesh the
+        polygon yourself and use :meth:`from_mesh`, or give a ``grid`` thickness.
         """
+        if _is_nodal(thickness):
+            raise ValueError(_NODAL_NEEDS_A_MESH)
         polygon = _geometry(geometry)
         rings = polygon.get("coordinates") or []
         if not rings:
@@ -365,11 +353,12 @@ class Floe:
                   support=None, **sections):
         """A floe of a Gmsh MSH 4.1 file (ASCII or binary): its 3-node triangles, and its 1D
         physical groups as boundary patches named by ``$PhysicalNames``. Without ``loads``
-        the paper's conditions apply on the patches ``left`` and ``right``. The other
-        arguments are those of :meth:`rectangle`."""
+        the paper's conditions apply on the patches ``left`` and ``right``. ``thickness``
+        may be an (n,) array of nodal values in the order floecrack numbers the file's nodes
+        (the order of ``$Nodes``, less nodes of no triangle; :attr:`Result.nodes`). The
+        other arguments are those of :meth:`rectangle`."""
         config = {"mesh": {"kind": "gmsh", "file": os.path.abspath(os.fspath(path))}}
-        return cls._made(config, thickness, loads, support, sections, contacts, contact_width,
-                         sections.pop("_files", None))
+        return cls._made(config, thickness, loads, support, sections, contacts, contact_width)
 
     @classmethod
     def from_mesh(cls, nodes, triangles, patches=None, *, thickness=None, loads=None,
@@ -378,47 +367,54 @@ class Floe:
         (m, 3) array of 0-based node indices (either orientation), ``patches`` a dict
         ``{name: (k, 2) array of boundary edges}`` (node index pairs) naming parts of the
         boundary. The mesh is checked as the command line checks a Gmsh file (indices in
-        range, no degenerate or duplicate triangles, patch edges on the boundary). The other
-        arguments are those of :meth:`rectangle`."""
-        if hasattr(nodes, "tolist"):
-            nodes = nodes.tolist()
+        range, no degenerate or duplicate triangles, patch edges on the boundary).
+        ``thickness`` may be an (n,) array of nodal values, one per node in the order of
+        ``nodes``. The mesh and the values are held in memory (``mesh.kind = "gmsh"`` and
+        ``thickness.kind = "nodal"`` without files); :meth:`Result.write` writes them to
+        ``mesh.msh`` and ``thickness.csv`` beside ``config.toml``. The other arguments are
+        those of :meth:`rectangle`."""
         try:
-            points = [(float(p[0]), float(p[1])) for p in nodes]
-            if any(len(p) != 2 for p in nodes):
-                raise ValueError
-        except (TypeError, ValueError, IndexError):
+            points = np.asarray(nodes, dtype=np.float64)
+        except (TypeError, ValueError):
             raise TypeError("`nodes`: expected an (n, 2) array of coordinates") from None
-        if not points:
+        if points.ndim != 2 or points.shape[1] != 2:
+            raise TypeError(f"`nodes`: expected an (n, 2) array of coordinates, got the "
+                            f"shape {points.shape}")
+        if len(points) == 0:
             raise ValueError("`nodes`: the mesh has no nodes")
-        if not all(math.isfinite(v) for p in points for v in p):
+        if not np.all(np.isfinite(points)):
             raise ValueError("`nodes`: a coordinate is not a finite number")
-        cells = _index_rows(triangles, 3, "triangles")
-        edges = {str(name): _index_rows(e, 2, f"patches[{name!r}]")
+        cells = _index_array(triangles, 3, "triangles")
+        edges = {str(name): _index_array(e, 2, f"patches[{name!r}]")
                  for name, e in (patches or {}).items()}
         for name in edges:
-            if not name or any(c in name for c in '"\n'):
+            if not name or any(c in name for c in '"\n\r'):
                 raise ValueError(f"`patches`: {name!r} is not a patch name")
         for argument, rows in [("triangles", cells)] + [
                 (f"patches[{n!r}]", e) for n, e in edges.items()]:
-            for k, row in enumerate(rows):
-                if any(v >= len(points) for v in row):
-                    raise ValueError(
-                        f"`{argument}`: row {k} refers to a node beyond the {len(points)} nodes")
-        files = tempfile.TemporaryDirectory(prefix="floecrack-mesh-")
-        path = os.path.join(files.name, "mesh.msh")
-        _write_msh(path, points, cells, edges)
-        return cls.from_gmsh(path, thickness=thickness, loads=loads, contacts=contacts,
-                             contact_width=contact_width, support=support, _files=files,
-                             **sections)
+            bad = np.flatnonzero(((rows < 0) | (rows >= len(points))).any(axis=1))
+            if len(bad):
+                raise ValueError(f"`{argument}`: row {int(bad[0])} refers to a node beyond "
+                                 f"the {len(points)} nodes")
+        mesh = (np.ascontiguousarray(points), cells, edges)
+        return cls._made({"mesh": {"kind": "gmsh"}}, thickness, loads, support, sections,
+                         contacts, contact_width, mesh=mesh)
 
     @classmethod
     def _made(cls, config, thickness, loads, support, sections, contacts=None, width=None,
-              files=None):
-        """A floe of ``config`` with the common arguments of the constructors: ``contacts``
-        (an (n, 7) array) becomes a ``contacts`` load, as does every entry of ``loads`` that
-        holds a ``contacts`` array instead of a ``file``; their tables are written into a
-        folder the floe keeps for its lifetime."""
-        if thickness is not None:
+              mesh=None, shape=None):
+        """A floe of ``config`` with the common arguments of the constructors: ``mesh`` the
+        in-memory mesh arrays, if any; ``thickness`` nodal values (an array, of ``shape``
+        on the structured mesh) are kept in memory too. ``contacts`` (an (n, 7) array)
+        becomes a ``contacts`` load, as does every entry of ``loads`` that holds a
+        ``contacts`` array instead of a ``file``; their tables are written into a folder the
+        floe keeps for its lifetime."""
+        nodal = None
+        files = None
+        if _is_nodal(thickness):
+            nodal = _nodal_values(thickness, shape)
+            config["thickness"] = {"kind": "nodal"}
+        elif thickness is not None:
             config["thickness"] = _thickness(thickness)
         entries = [dict(load) for load in (loads or [])]
         if contacts is not None:
@@ -437,8 +433,8 @@ class Floe:
             config["loads"] = entries
         if support is not None:
             config["boundary"] = {"support": support}
-        floe = cls(config, **sections)
-        floe._files = files
+        floe = cls.__new__(cls)
+        floe._setup(config, sections, mesh, nodal, files)
         return floe
 
     @property
@@ -449,9 +445,9 @@ class Floe:
     def resolved(self):
         """The resolved configuration: every key with the value a run will use (as the
         run's ``config.toml``), as a dict."""
-        return json.loads(_native.resolve(self._config))
+        return json.loads(_native.resolve(self._config, *self._data(self._config)))
 
-    def run(self, loading=None, *, progress=None, **sections):
+    def run(self, loading=None, *, progress=None, force=False, **sections):
         """Solves the floe and returns its :class:`Result`.
 
         ``loading``: the ``[loading]`` section (``{"kind": "tension"}``, ``{"kind":
@@ -459,13 +455,16 @@ class Floe:
         keywords update the floe's for this run only. ``progress``: by default a tqdm bar of
         the load steps when tqdm is installed (nothing is printed otherwise), ``False`` for
         none, or a callable ``progress(index, step)`` called after every load step with the
-        step's dict of ``summary.json``.
+        step's dict of ``summary.json``. ``force=True`` skips the memory guard (the command
+        line's ``--force``): by default a mesh whose estimated memory exceeds what is
+        available is refused with ``ValueError`` before anything is allocated.
 
         The GIL is released while it computes, so other Python threads run. Ctrl-C stops the
-        run at the end of the current load step and raises ``KeyboardInterrupt`` (a run
-        writes no files, so nothing is left half-written); so does an exception raised by
-        ``progress``. Raises ``ValueError`` for bad input and :class:`NumericalError` when
-        the solver fails.
+        run within one staggered iteration (well under a second on meshes of a few hundred
+        cells a side), even in the middle of a load step, and raises ``KeyboardInterrupt``
+        (a run writes no files, so nothing is left half-written); so does an exception
+        raised by ``progress``. Raises ``ValueError`` for bad input and
+        :class:`NumericalError` when the solver fails.
         """
         if isinstance(loading, str):
             loading = {"kind": loading}
@@ -473,27 +472,29 @@ class Floe:
         if loading is not None:
             extra["loading"] = loading
         config = _merge(copy.deepcopy(self._config), extra)
-        return _run_with_progress(progress, config,
-                                  lambda callback: Result(_native.run(config, callback)))
+        mesh, nodal = self._data(config)
+        return _run_with_progress(
+            progress, lambda: json.loads(_native.resolve(config, mesh, nodal)),
+            lambda callback: Result(_native.run(config, callback, mesh, nodal, force)))
 
     def ramp(self, start=None, step=None, max=None, search=None, *, progress=None,
-             **sections):
+             force=False, **sections):
         """Raises the load until the floe breaks (``loading.kind = "traction-ramp"``): from
         ``start`` by ``step`` up to ``max`` (N/m, or load factors with ``loads``),
         ``search="bisect"`` to bisect over the ramp's loads. Returns the :class:`Result`,
         whose :attr:`Result.critical_load` is the first load at which the floe broke.
-        ``progress`` and the other keywords are those of :meth:`run`."""
+        ``progress``, ``force`` and the other keywords are those of :meth:`run`."""
         loading = {"kind": "traction-ramp", "start": start, "step": step, "max": max,
                    "search": search}
         return self.run(loading={k: v for k, v in loading.items() if v is not None},
-                        progress=progress, **sections)
+                        progress=progress, force=force, **sections)
 
     def __repr__(self):
         return f"floecrack.Floe({self._config!r})"
 
 
 def split(polygon, contacts, *, width=None, ramp=False, thickness=None, config=None,
-          progress=None):
+          progress=None, force=False):
     """``floecrack split``: does this floe break under these contact forces, and into which
     pieces?
 
@@ -505,7 +506,8 @@ def split(polygon, contacts, *, width=None, ramp=False, thickness=None, config=N
     1 until the floe breaks. ``config``: a configuration dict for everything else (mesh
     sizes, material). The floe is free (inertia relief) and meshed by the Delaunay mesher.
     Returns the :class:`Result`; its ``pieces`` are the fragments, the whole floe when it held.
-    ``progress``, Ctrl-C and the GIL are as in :meth:`Floe.run`.
+    ``thickness`` is as in :meth:`Floe.from_polygon` (not nodal values: the mesh is made by
+    the run). ``progress``, ``force``, Ctrl-C and the GIL are as in :meth:`Floe.run`.
     """
     if hasattr(polygon, "__geo_interface__"):
         polygon = polygon.__geo_interface__
@@ -528,13 +530,13 @@ def split(polygon, contacts, *, width=None, ramp=False, thickness=None, config=N
         total = {"loading": {"kind": "traction-ramp", "start": 0.1, "step": 0.1,
                              "max": 100.0 if ramp else 1.0}}
         return _run_with_progress(
-            progress, total,
+            progress, lambda: json.loads(_native.resolve(total)),
             lambda callback: Result(_native.split(floe_path, contacts_path, width, ramp,
-                                                  config, callback)))
+                                                  config, callback, force)))
 
 
 def ensemble(config=None, samples=1, seed=1, *, jobs=None, directory=None, variant=None,
-             progress=None):
+             progress=None, force=False):
     """``floecrack ensemble``: ``samples`` random floes of one configuration, in parallel.
 
     ``config``: a configuration dict or a :class:`Floe` (its thickness is the paper's random
@@ -546,13 +548,24 @@ def ensemble(config=None, samples=1, seed=1, *, jobs=None, directory=None, varia
     ``variant="most-vertical"`` also runs each floe with only its most vertical segment.
     ``progress``: a tqdm bar of the floes when tqdm is installed (None), nothing (False) or
     a callable given each event dict (``kind`` "started", "finished" or "failed").
+    ``force=True`` skips the memory guard, as in :meth:`Floe.run`. A floe of
+    :meth:`Floe.from_mesh` has its mesh written to ``mesh.msh`` in ``directory``, which the
+    ensemble's ``config.toml`` names; nodal thickness values are refused (``ValueError``):
+    every floe of an ensemble draws its own thickness.
 
     The GIL is released. Ctrl-C lets the floes being computed finish and be recorded, then
     raises ``KeyboardInterrupt``; the folder resumes where it stopped. Returns an
     :class:`EnsembleResult`.
     """
+    mesh = None
     if isinstance(config, Floe):
-        config = config.config
+        floe = config
+        config = floe.config
+        mesh, nodal = floe._data(config)
+        if nodal is not None:
+            raise ValueError("`config`: an ensemble draws each floe's thickness at random; "
+                             "a Floe with nodal thickness values would be the same floe "
+                             "every time (run it with Floe.run)")
     if config is not None and not isinstance(config, dict):
         raise TypeError(f"`config`: expected a dict or a Floe, got {type(config).__name__}")
     for name, value in [("samples", samples), ("seed", seed)]:
@@ -569,7 +582,7 @@ def ensemble(config=None, samples=1, seed=1, *, jobs=None, directory=None, varia
         directory = temporary.name
     try:
         text = _native.run_ensemble(config, samples, seed, os.fspath(directory), jobs, variant,
-                                    callback)
+                                    callback, force, mesh)
     finally:
         close()
         if temporary is not None:

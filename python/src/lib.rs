@@ -5,12 +5,13 @@
 
 use floecrack::config::{Config, ConfigError, ConfigSource};
 use floecrack::ensemble;
-use floecrack::experiment::{self, Floe, RunReport};
+use floecrack::experiment::{self, Floe, FloeData, RunReport};
+use floecrack::mesh::{Mesh, Patch};
 use floecrack::output::{self, Summary};
 use floecrack::post::{self, fragments};
 use floecrack::record;
-use floecrack::solver::SolverError;
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use floecrack::solver::{Cancel, SolverError};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -142,8 +143,13 @@ fn dict_overrides(dict: &Bound<'_, PyDict>) -> PyResult<Vec<String>> {
 }
 
 /// Reads, resolves and validates a configuration dict, then applies `extra` overrides
-/// (`key=value`, as `--set` takes them), as the command line does with a configuration file.
-fn load_config(config: Option<&Bound<'_, PyDict>>, extra: &[String]) -> PyResult<Config> {
+/// (`key=value`, as `--set` takes them), as the command line does with a configuration file;
+/// `data` (a mesh, nodal thickness) is checked where the files it replaces would be.
+fn load_config(
+    config: Option<&Bound<'_, PyDict>>,
+    extra: &[String],
+    data: &FloeData,
+) -> PyResult<Config> {
     let mut overrides = match config {
         Some(d) => dict_overrides(d)?,
         None => Vec::new(),
@@ -153,7 +159,93 @@ fn load_config(config: Option<&Bound<'_, PyDict>>, extra: &[String]) -> PyResult
         file: None,
         overrides,
     };
-    Config::from_source(&source).map_err(config_error)
+    Config::from_source_with(&source, data.supplied()).map_err(config_error)
+}
+
+/// A mesh given as arrays: its nodes, its triangles and its patches.
+type MeshArrays<'py> = (
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray2<'py, i64>,
+    Bound<'py, PyDict>,
+);
+
+/// The rows of an (k, N) index array as node indices; `what` names it in errors.
+fn index_rows<const N: usize>(
+    array: &PyReadonlyArray2<'_, i64>,
+    what: &str,
+) -> PyResult<Vec<[usize; N]>> {
+    let view = array.as_array();
+    if view.ncols() != N {
+        return Err(PyValueError::new_err(format!(
+            "`{what}`: expected {N} columns, got {}",
+            view.ncols()
+        )));
+    }
+    view.rows()
+        .into_iter()
+        .enumerate()
+        .map(|(k, row)| {
+            let mut out = [0usize; N];
+            for (o, &v) in out.iter_mut().zip(row.iter()) {
+                *o = usize::try_from(v).map_err(|_| {
+                    PyValueError::new_err(format!("`{what}`: row {k} holds the index {v}"))
+                })?;
+            }
+            Ok(out)
+        })
+        .collect()
+}
+
+/// The in-memory data of a run: the mesh arrays (nodes (n, 2) in m, triangles (m, 3) and
+/// patches {name: (k, 2)} as 0-based node indices), checked as a Gmsh file's mesh is, and
+/// the nodal thickness (n,) in m.
+fn floe_data(
+    mesh: Option<MeshArrays<'_>>,
+    thickness: Option<PyReadonlyArray1<'_, f64>>,
+) -> PyResult<FloeData> {
+    let mesh = match mesh {
+        None => None,
+        Some((nodes, triangles, patches)) => {
+            let view = nodes.as_array();
+            if view.ncols() != 2 {
+                return Err(PyValueError::new_err(format!(
+                    "`nodes`: expected 2 columns (x, y), got {}",
+                    view.ncols()
+                )));
+            }
+            let nodes: Vec<[f64; 2]> = view.rows().into_iter().map(|r| [r[0], r[1]]).collect();
+            let triangles = index_rows::<3>(&triangles, "triangles")?;
+            let mut named = Vec::with_capacity(patches.len());
+            for (name, edges) in patches.iter() {
+                let name: String = name.extract()?;
+                if name.contains(['"', '\n', '\r']) {
+                    return Err(PyValueError::new_err(format!(
+                        "`patches`: {name:?} is not a patch name (no double quotes or line breaks)"
+                    )));
+                }
+                let edges: PyReadonlyArray2<'_, i64> = edges.extract()?;
+                let edges = index_rows::<2>(&edges, &format!("patches[{name:?}]"))?;
+                named.push(Patch::new(name, edges));
+            }
+            Some(
+                Mesh::new(nodes, triangles, named)
+                    .map_err(|e| PyValueError::new_err(format!("the mesh: {e}")))?,
+            )
+        }
+    };
+    let nodal_thickness = thickness.map(|t| t.as_array().to_vec());
+    Ok(FloeData {
+        mesh,
+        nodal_thickness,
+    })
+}
+
+/// About how many nodes the run of `config` with `data` has (see [`check_memory`]).
+fn estimated_nodes(config: &Config, data: &FloeData) -> Option<u64> {
+    match &data.mesh {
+        Some(mesh) => Some(mesh.node_count() as u64),
+        None => experiment::estimated_nodes(config),
+    }
 }
 
 /// Refuses, as the command line does, a mesh of about `nodes` nodes run `parallel` at a
@@ -174,7 +266,7 @@ fn check_memory(nodes: Option<u64>, parallel: usize, what: &str) -> PyResult<()>
         (String::new(), "")
     };
     Err(PyValueError::new_err(format!(
-        "{what}: a mesh of about {nodes} nodes needs about {:.1} GiB{jobs}, more than the {:.1} GiB of memory available; choose a coarser mesh{fewer}",
+        "{what}: a mesh of about {nodes} nodes needs about {:.1} GiB{jobs}, more than the {:.1} GiB of memory available; choose a coarser mesh{fewer}, or pass force=True to try anyway",
         gib(need),
         gib(available),
     )))
@@ -199,57 +291,102 @@ impl From<RunFailure> for PyErr {
     }
 }
 
-/// The payload of the unwinding that stops a run from its step callback (a Ctrl-C, an
-/// exception in the progress callback). It is raised with `resume_unwind`, which runs no
-/// panic hook: nothing is printed, and the floe being run is dropped on the way out.
+/// The payload of the unwinding that stops an ensemble from its progress callback (a Ctrl-C,
+/// an exception in the callback). It is raised with `resume_unwind`, which runs no panic
+/// hook: nothing is printed.
 struct Interrupted;
 
-/// Sets up and runs the floe of `config` with the GIL released. After every load step the
-/// GIL is taken back briefly to run Python's signal handlers (Ctrl-C raises
-/// `KeyboardInterrupt` there) and to call `progress(index, step_json)`; an exception from
-/// either stops the run and is raised. Nothing has been written: a run writes no files.
+/// Sets up and runs the floe of `config` (with `data` in place of files) on a worker thread,
+/// the GIL released, while the calling thread watches: after every load step it takes the
+/// GIL to run Python's signal handlers and call `progress(index, step_json)` (the worker
+/// waits for it), and between steps it does the same for the signal handlers every 50 ms.
+/// A Ctrl-C (`KeyboardInterrupt`) or an exception of `progress` raises the run's cancel
+/// flag, which the staggered iteration looks at before every iteration, so the run stops
+/// within one iteration, even in the middle of a long load step, and the exception is
+/// raised. Nothing has been written: a run writes no files.
 fn run_config(
     py: Python<'_>,
     config: Config,
+    data: FloeData,
     parent: Option<serde_json::Value>,
     split: bool,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Run> {
-    let (floe, report) = py.detach(move || -> PyResult<(Floe, RunReport)> {
-        let mut stopped: Option<PyErr> = None;
-        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(
-            || -> Result<(Floe, RunReport), RunFailure> {
-                let mut floe = Floe::new(&config).map_err(RunFailure::Setup)?;
+    use std::sync::mpsc;
+    let cancel = Cancel::new();
+    let stopped: Mutex<Option<PyErr>> = Mutex::new(None);
+    let stop = |e: PyErr| {
+        if let Ok(mut s) = stopped.lock() {
+            s.get_or_insert(e);
+        }
+        cancel.cancel();
+    };
+    // Each finished step (its index and, for `progress`, its JSON) goes to the calling
+    // thread, which answers once it has run the handlers and the callback.
+    let (step_sender, steps) = mpsc::channel::<(usize, Option<String>)>();
+    let (answer, answers) = mpsc::channel::<()>();
+    let with_json = progress.is_some();
+    let outcome = py.detach(|| {
+        // Receivers are owned by the thread that reads them.
+        let steps = steps;
+        std::thread::scope(|scope| {
+            let worker = scope.spawn(|| -> Result<(Floe, RunReport), RunFailure> {
+                // Owned here, so that the channel closes when the worker ends.
+                let (step_sender, answers) = (step_sender, answers);
+                let mut floe = Floe::with_data(&config, data).map_err(RunFailure::Setup)?;
+                floe.set_cancel(Some(cancel.clone()));
                 let mut index = 0usize;
                 let report = floe
                     .run(|step, _| {
                         index += 1;
+                        if cancel.is_cancelled() {
+                            return;
+                        }
+                        let text = with_json.then(|| serde_json::to_string(step).ok()).flatten();
+                        if step_sender.send((index, text)).is_ok() {
+                            let _ = answers.recv();
+                        }
+                    })
+                    .map_err(RunFailure::Solve)?;
+                Ok((floe, report))
+            });
+            loop {
+                match steps.recv_timeout(std::time::Duration::from_millis(50)) {
+                    Ok((index, text)) => {
                         let checked = Python::attach(|py| -> PyResult<()> {
                             py.check_signals()?;
-                            if let Some(callback) = &progress {
-                                let text = serde_json::to_string(step)
-                                    .map_err(|e| PyValueError::new_err(e.to_string()))?;
+                            if let (Some(callback), Some(text)) = (&progress, text) {
                                 callback.call1(py, (index, text))?;
                             }
                             Ok(())
                         });
                         if let Err(e) = checked {
-                            stopped = Some(e);
-                            std::panic::resume_unwind(Box::new(Interrupted));
+                            stop(e);
                         }
-                    })
-                    .map_err(RunFailure::Solve)?;
-                Ok((floe, report))
-            },
-        ));
-        match outcome {
-            Ok(result) => result.map_err(PyErr::from),
-            Err(payload) if payload.is::<Interrupted>() => Err(stopped
-                .take()
-                .unwrap_or_else(|| PyRuntimeError::new_err("the run was interrupted"))),
-            Err(payload) => std::panic::resume_unwind(payload),
-        }
-    })?;
+                        let _ = answer.send(());
+                    }
+                    Err(mpsc::RecvTimeoutError::Timeout) => {
+                        if !cancel.is_cancelled()
+                            && let Err(e) = Python::attach(|py| py.check_signals())
+                        {
+                            stop(e);
+                        }
+                    }
+                    Err(mpsc::RecvTimeoutError::Disconnected) => break,
+                }
+            }
+            worker.join()
+        })
+    });
+    // A Ctrl-C or an exception of `progress` wins over how the run ended (cancelled, or
+    // finished when it came after the last iteration).
+    if let Some(e) = stopped.lock().ok().and_then(|mut s| s.take()) {
+        return Err(e);
+    }
+    let (floe, report) = match outcome {
+        Ok(result) => result.map_err(PyErr::from)?,
+        Err(payload) => std::panic::resume_unwind(payload),
+    };
     Ok(Run {
         floe,
         report,
@@ -260,10 +397,17 @@ fn run_config(
 
 /// Resolves and validates a configuration dict; returns the resolved configuration as JSON
 /// (every key with the value a run would use). Raises ValueError naming the bad key.
+/// `mesh` (nodes, triangles, patches) and `thickness` (nodal values) are arrays given in
+/// place of the files of `mesh.kind = "gmsh"` and `thickness.kind = "nodal"`.
 #[pyfunction]
-#[pyo3(signature = (config=None))]
-fn resolve(config: Option<&Bound<'_, PyDict>>) -> PyResult<String> {
-    let config = load_config(config, &[])?;
+#[pyo3(signature = (config=None, mesh=None, thickness=None))]
+fn resolve(
+    config: Option<&Bound<'_, PyDict>>,
+    mesh: Option<MeshArrays<'_>>,
+    thickness: Option<PyReadonlyArray1<'_, f64>>,
+) -> PyResult<String> {
+    let data = floe_data(mesh, thickness)?;
+    let config = load_config(config, &[], &data)?;
     serde_json::to_string(&config).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
@@ -276,23 +420,32 @@ fn resolve_file(path: PathBuf) -> PyResult<String> {
 }
 
 /// Runs the floe of a configuration dict (the TOML file's sections) with the GIL released;
-/// `progress(index, step_json)` is called after every load step.
+/// `progress(index, step_json)` is called after every load step. `mesh` and `thickness` are
+/// as in [`resolve`]; `force` skips the memory guard (the command line's `--force`).
 #[pyfunction]
-#[pyo3(signature = (config=None, progress=None))]
+#[pyo3(signature = (config=None, progress=None, mesh=None, thickness=None, force=false))]
 fn run(
     py: Python<'_>,
     config: Option<&Bound<'_, PyDict>>,
     progress: Option<Py<PyAny>>,
+    mesh: Option<MeshArrays<'_>>,
+    thickness: Option<PyReadonlyArray1<'_, f64>>,
+    force: bool,
 ) -> PyResult<Run> {
-    let config = load_config(config, &[])?;
-    check_memory(experiment::estimated_nodes(&config), 1, "run")?;
-    run_config(py, config, None, false, progress)
+    let data = floe_data(mesh, thickness)?;
+    let config = load_config(config, &[], &data)?;
+    if !force {
+        check_memory(estimated_nodes(&config, &data), 1, "run")?;
+    }
+    run_config(py, config, data, None, false, progress)
 }
 
 /// `floecrack split`: the floe of a GeoJSON file under the contact forces of a CSV file,
 /// everything else from the configuration dict.
+/// Its floe is meshed by the Delaunay mesher, so it takes no mesh and no nodal thickness;
+/// `force` skips the memory guard.
 #[pyfunction]
-#[pyo3(signature = (floe, contacts, width=None, ramp=false, config=None, progress=None))]
+#[pyo3(signature = (floe, contacts, width=None, ramp=false, config=None, progress=None, force=false))]
 #[allow(clippy::too_many_arguments)]
 fn split(
     py: Python<'_>,
@@ -302,10 +455,12 @@ fn split(
     ramp: bool,
     config: Option<&Bound<'_, PyDict>>,
     progress: Option<Py<PyAny>>,
+    force: bool,
 ) -> PyResult<Run> {
     let (overrides, parent) =
         experiment::split_overrides(&floe, &contacts, width, ramp).map_err(config_error)?;
-    let mut config = load_config(config, &overrides)?;
+    let data = FloeData::default();
+    let mut config = load_config(config, &overrides, &data)?;
     // The files were the caller's temporary copies: the resolved configuration holds the
     // outline and the contact forces inline and must not point at them.
     config.floe.file = None;
@@ -314,8 +469,35 @@ fn split(
             c.file = "contacts".to_string();
         }
     }
-    check_memory(experiment::estimated_nodes(&config), 1, "split")?;
-    run_config(py, config, parent, true, progress)
+    if !force {
+        check_memory(experiment::estimated_nodes(&config), 1, "split")?;
+    }
+    run_config(py, config, data, parent, true, progress)
+}
+
+/// Writes an ensemble's in-memory mesh into its folder as `mesh.msh`, which its
+/// configuration then names, and returns the file's absolute path. A folder whose `mesh.msh`
+/// holds another mesh is refused: its recorded floes were run on that one.
+fn ensemble_mesh_file(directory: &std::path::Path, mesh: &Mesh) -> PyResult<PathBuf> {
+    let text =
+        floecrack::mesh::gmsh::msh_text(mesh).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    std::fs::create_dir_all(directory).map_err(|e| {
+        PyOSError::new_err(format!("cannot create {}: {e}", directory.display()))
+    })?;
+    let path = directory.join(record::MESH_FILE);
+    let path = std::path::absolute(&path).unwrap_or(path);
+    match std::fs::read(&path) {
+        Ok(existing) if existing != text.as_bytes() => Err(PyValueError::new_err(format!(
+            "`directory`: {} holds another mesh, so the folder is another ensemble's; choose another directory",
+            path.display()
+        ))),
+        Ok(_) => Ok(path),
+        Err(_) => {
+            output::write_atomic(&path, text.as_bytes())
+                .map_err(|e| PyOSError::new_err(e.to_string()))?;
+            Ok(path)
+        }
+    }
 }
 
 /// The JSON of an ensemble's progress event, for the Python callback.
@@ -347,8 +529,9 @@ fn progress_json(p: &ensemble::Progress) -> serde_json::Value {
 /// recorded into `directory` (resumable). Returns the outcome as JSON. The GIL is released;
 /// every 50 ms it is taken back to run Python's signal handlers: Ctrl-C lets the floes being
 /// computed finish and be recorded, then raises `KeyboardInterrupt` (the folder resumes).
+/// `force` skips the memory guard.
 #[pyfunction]
-#[pyo3(signature = (config, samples, seed, directory, jobs=None, variant=None, progress=None))]
+#[pyo3(signature = (config, samples, seed, directory, jobs=None, variant=None, progress=None, force=false, mesh=None))]
 #[allow(clippy::too_many_arguments)]
 fn run_ensemble(
     py: Python<'_>,
@@ -359,6 +542,8 @@ fn run_ensemble(
     jobs: Option<usize>,
     variant: Option<String>,
     progress: Option<Py<PyAny>>,
+    force: bool,
+    mesh: Option<MeshArrays<'_>>,
 ) -> PyResult<String> {
     let sets_kind = config
         .and_then(|d| d.get_item("thickness").ok().flatten())
@@ -374,6 +559,10 @@ fn run_ensemble(
     let mut overrides = extra;
     if let Some(d) = config {
         overrides.extend(dict_overrides(d)?);
+    }
+    if let Some(mesh) = floe_data(mesh, None)?.mesh {
+        let path = ensemble_mesh_file(&directory, &mesh)?;
+        overrides.push(format!("mesh.file={:?}", path.display().to_string()));
     }
     let config = Config::from_source(&ConfigSource {
         file: None,
@@ -402,7 +591,9 @@ fn run_ensemble(
     let study =
         ensemble::Ensemble::new(config, seed, samples, variant, None).map_err(ensemble_error)?;
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    check_memory(experiment::estimated_nodes(&study.config), jobs, "ensemble")?;
+    if !force {
+        check_memory(experiment::estimated_nodes(&study.config), jobs, "ensemble")?;
+    }
     let cancel = AtomicBool::new(false);
     let stopped: Mutex<Option<PyErr>> = Mutex::new(None);
     let stop = |e: PyErr| {
@@ -578,7 +769,9 @@ impl Run {
         serde_json::to_string(self.floe.config()).map_err(|e| PyValueError::new_err(e.to_string()))
     }
 
-    /// Writes the command line's files into `dir` (created when missing), the GIL released.
+    /// Writes the command line's files into `dir` (created when missing), the GIL released; a
+    /// mesh and nodal thickness given in memory go into `mesh.msh` and `thickness.csv`
+    /// there, which `config.toml` names, so that `floecrack run dir/config.toml` repeats it.
     fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
         py.detach(|| -> Result<(), String> {
             output::prepare_dir(&dir).map_err(|e| e.to_string())?;

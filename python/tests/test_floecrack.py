@@ -275,9 +275,9 @@ def test_progress_callback_sees_every_step_and_its_exceptions_stop_the_run():
         floe.ramp(progress=fail)
 
 
-def test_from_mesh_and_from_gmsh_match_the_structured_mesh():
-    structured = floecrack.Floe.rectangle(1000, 1000, 20, 20).ramp(progress=False)
-    nodes, triangles = structured.nodes, structured.triangles
+def rectangle_mesh(result):
+    """The nodes, triangles and left and right patches of a run on the structured mesh."""
+    nodes, triangles = result.nodes, result.triangles
     x, y = nodes[:, 0], nodes[:, 1]
 
     def side(on):
@@ -285,13 +285,24 @@ def test_from_mesh_and_from_gmsh_match_the_structured_mesh():
         ids = ids[np.argsort(x[ids] + y[ids])]
         return np.stack([ids[:-1], ids[1:]], axis=1)
 
-    patches = {"left": side(x == 0.0), "right": side(x == 1000.0)}
+    return nodes, triangles, {"left": side(x == 0.0), "right": side(x == 1000.0)}
+
+
+def test_from_mesh_and_from_gmsh_match_the_structured_mesh(tmp_path):
+    structured = floecrack.Floe.rectangle(1000, 1000, 20, 20).ramp(progress=False)
+    nodes, triangles, patches = rectangle_mesh(structured)
     floe = floecrack.Floe.from_mesh(nodes, triangles, patches)
+    # The mesh is held in memory: no file, none written.
+    assert "file" not in floe.resolved()["mesh"]
     result = floe.ramp(progress=False)
     assert result.critical_load == structured.critical_load
     np.testing.assert_array_equal(result.nodes, nodes)
-    again = floecrack.Floe.from_gmsh(floe.config["mesh"]["file"]).ramp(progress=False)
+    # The record writes it beside config.toml, and it reads back as the same mesh.
+    result.write(tmp_path / "w")
+    again = floecrack.Floe.from_gmsh(tmp_path / "w" / "mesh.msh").ramp(progress=False)
     assert again.critical_load == structured.critical_load
+    np.testing.assert_array_equal(again.nodes, nodes)
+    np.testing.assert_array_equal(again.triangles, result.triangles)
     with pytest.raises(ValueError, match="triangles"):
         floecrack.Floe.from_mesh(nodes, [[0, 1, 10_000]], patches)
     gmsh = floecrack.Floe.from_gmsh(DATA / "floe.msh",
@@ -392,6 +403,34 @@ def test_a_mesh_beyond_memory_is_refused_not_a_crash():
     floe = floecrack.Floe.rectangle(1000, 1000, 20_000, 20_000)
     with pytest.raises(ValueError, match="run: a mesh of about 400040001 nodes needs about"):
         floe.run()
+    with pytest.raises(ValueError, match="force=True"):
+        floe.ramp()
+    with pytest.raises(ValueError, match="ensemble: a mesh of about 400040001 nodes"):
+        floecrack.ensemble(floe, samples=1, jobs=1, progress=False)
+    # force=True skips the guard (here on a floe that fits, to be run).
+    small = floecrack.Floe.rectangle(1000, 1000, 10, 10)
+    assert small.run("tension", progress=False, force=True).summary["intact_reaction"] > 0
+    assert floecrack.ensemble(small, samples=1, jobs=1, progress=False, force=True).members == 1
+
+
+def test_an_ensemble_of_a_mesh_in_memory_writes_it_into_its_folder(tmp_path):
+    nodes, triangles, patches = rectangle_mesh(
+        floecrack.Floe.rectangle(1000, 1000, 10, 10).run("tension", progress=False))
+    floe = floecrack.Floe.from_mesh(nodes, triangles, patches, thickness={"count": 3})
+    first = floecrack.ensemble(floe, samples=2, seed=4, jobs=1, directory=tmp_path / "e",
+                               progress=False)
+    assert first.computed == 2
+    assert (tmp_path / "e" / "mesh.msh").is_file()
+    assert "mesh.msh" in (tmp_path / "e" / "config.toml").read_text()
+    again = floecrack.ensemble(floe, samples=2, seed=4, jobs=1, directory=tmp_path / "e",
+                               progress=False)
+    assert again.skipped == 2
+    other = floecrack.Floe.from_mesh(nodes * 2.0, triangles, patches)
+    with pytest.raises(ValueError, match="holds another mesh"):
+        floecrack.ensemble(other, samples=2, seed=4, directory=tmp_path / "e")
+    with pytest.raises(ValueError, match="nodal thickness"):
+        floecrack.ensemble(floecrack.Floe.from_mesh(nodes, triangles, patches,
+                                                    thickness=np.ones(len(nodes))))
 
 
 def test_nodal_thickness_array_on_the_rectangle():
@@ -407,9 +446,120 @@ def test_nodal_thickness_array_on_the_rectangle():
     assert result.critical_load < 75e3
     with pytest.raises(ValueError, match="440 nodal values for the 441 nodes"):
         floecrack.Floe.rectangle(1000, 1000, nx, ny, thickness=h[:-1])
-    with pytest.raises(TypeError, match="nodal values are taken by Floe.rectangle"):
-        floecrack.Floe.from_polygon({"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [0, 1]]]},
-                                    thickness=h)
+    # The Delaunay mesh is made by the run: its nodes are not known to give values for.
+    triangle = {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [0, 1]]]}
+    with pytest.raises(ValueError, match="nodal values need a mesh.*from_mesh"):
+        floecrack.Floe.from_polygon(triangle, thickness=h)
+    with pytest.raises(ValueError, match="nodal values need a mesh"):
+        floecrack.split(triangle, np.zeros((1, 7)), thickness=h)
+
+
+def thinned(nodes):
+    """A thickness with a thin valley along x = 500 m: 1 m, 0.5 m at its bottom."""
+    return 1.0 - 0.5 * np.exp(-((nodes[:, 0] - 500.0) / 60.0) ** 2)
+
+
+def test_nodal_thickness_on_any_mesh_equals_the_gridded_one(tmp_path):
+    # The same values at the same nodes three ways: a grid file at exactly the nodes
+    # (bilinear interpolation gives back each value at its node), nodal values on the
+    # structured mesh, nodal values on the same triangulation given as arrays. All three
+    # build the same element integrals from the same nodal h, so the runs agree to
+    # round-off (the floor, 1 mm, is far below the values).
+    uniform = floecrack.Floe.rectangle(1000, 1000, 20, 20).run("tension", progress=False)
+    nodes, triangles, patches = rectangle_mesh(uniform)
+    h = thinned(nodes)
+    grid = tmp_path / "h.csv"
+    grid.write_text("x,y,h\n" + "".join(f"{x!r},{y!r},{v!r}\n"
+                                        for (x, y), v in zip(nodes.tolist(), h.tolist())))
+    runs = [
+        floecrack.Floe.rectangle(1000, 1000, 20, 20,
+                                 thickness={"kind": "grid", "file": str(grid)}),
+        floecrack.Floe.rectangle(1000, 1000, 20, 20, thickness=h),
+        floecrack.Floe.from_mesh(nodes, triangles, patches, thickness=h),
+    ]
+    results = [floe.ramp(progress=False) for floe in runs]
+    assert runs[2].resolved()["thickness"]["kind"] == "nodal"
+    reference = results[0]
+    assert reference.critical_load < 75e3
+    for result in results[1:]:
+        assert result.critical_load == reference.critical_load
+        np.testing.assert_allclose(result.h, h, rtol=1e-12)
+        for name in ["u", "s"]:
+            ours, theirs = getattr(result, name), getattr(reference, name)
+            scale = np.abs(theirs).max()
+            assert np.abs(ours - theirs).max() <= 1e-12 * scale, name
+
+
+@pytest.mark.parametrize("bad, words", [
+    (lambda h: h[:-1], "440 nodal values for the 441 nodes"),
+    (lambda h: np.where(np.arange(len(h)) == 7, -0.5, h), "node 7 has thickness -0.5"),
+    (lambda h: np.where(np.arange(len(h)) == 3, np.nan, h), "node 3 has thickness NaN"),
+])
+def test_bad_nodal_thickness_is_refused_naming_it(bad, words):
+    nodes, triangles, patches = rectangle_mesh(
+        floecrack.Floe.rectangle(1000, 1000, 20, 20).run("tension", progress=False))
+    h = bad(thinned(nodes))
+    for make in [lambda: floecrack.Floe.from_mesh(nodes, triangles, patches, thickness=h),
+                 lambda: floecrack.Floe.rectangle(1000, 1000, 20, 20, thickness=h)]:
+        with pytest.raises(ValueError, match="`thickness`") as e:
+            make()
+        assert words in str(e.value)
+    with pytest.raises(ValueError, match="`thickness`"):
+        floecrack.Floe.rectangle(1000, 1000, 20, 20, thickness=np.ones((3, 3)))
+
+
+@pytest.mark.skipif(cli() is None, reason="no floecrack binary")
+def test_a_written_in_memory_run_is_reproduced_by_the_cli(tmp_path):
+    uniform = floecrack.Floe.rectangle(1000, 1000, 20, 20).run("tension", progress=False)
+    nodes, triangles, patches = rectangle_mesh(uniform)
+    result = floecrack.Floe.from_mesh(nodes, triangles, patches,
+                                      thickness=thinned(nodes)).ramp(progress=False)
+    result.write(tmp_path / "run")
+    config = (tmp_path / "run" / "config.toml").read_text()
+    assert 'file = "mesh.msh"' in config and 'file = "thickness.csv"' in config
+    status, _, err = cli_run(tmp_path, "run", str(tmp_path / "run" / "config.toml"),
+                             "--quiet", "--out", "again")
+    assert status == 0, err
+    summary = json.loads((tmp_path / "again" / "summary.json").read_text())
+    ours = result.summary
+    assert summary["critical_load"] == ours["critical_load"] < 75e3
+    # Each step's field figures (min s, max |u|, the reaction), exactly: the same floe.
+    keys = ["load", "iterations", "min_phase", "max_displacement", "reaction"]
+    assert ([[s[k] for k in keys] for s in summary["steps"]]
+            == [[s[k] for k in keys] for s in ours["steps"]])
+    assert summary["thickness"] == ours["thickness"]
+    # The written configuration read back from Python gives the same fields.
+    again = floecrack.Floe.from_toml(tmp_path / "run" / "config.toml").ramp(progress=False)
+    np.testing.assert_array_equal(again.u, result.u)
+    np.testing.assert_array_equal(again.s, result.s)
+    np.testing.assert_array_equal(again.h, result.h)
+
+
+def test_ctrl_c_stops_a_long_load_step_within_a_second(python_sigint_handler):
+    # One load step near the critical load, without acceleration or early stop, on a
+    # 150 × 150 mesh: hundreds of staggered iterations, 20 s or more. The signal comes
+    # from another thread after 0.5 s, in the middle of that step.
+    floe = floecrack.Floe.rectangle(1000, 1000, 150, 150,
+                                    solver={"acceleration": "none", "early_stop": False})
+    sent = []
+
+    def interrupt():
+        sent.append(time.perf_counter())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    timer = threading.Timer(0.5, interrupt)
+    started = time.perf_counter()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            floe.ramp(start=70e3, step=10e3, max=70e3, progress=False)
+    finally:
+        timer.cancel()
+    stopped = time.perf_counter()
+    assert sent, "the run ended before the signal"
+    # One staggered iteration at 150 × 150 takes about 0.1 s; 1.5 s leaves room for a
+    # busy machine.
+    assert stopped - sent[0] < 1.5, (stopped - sent[0], stopped - started)
 
 
 def test_views_keep_their_run_alive():
