@@ -361,8 +361,7 @@ pub fn paper_problem_with(config: &Config, data: FloeData) -> Result<PaperProble
     let in_memory_mesh = config.mesh.kind == MeshKind::Gmsh && config.mesh.file.is_none();
     if data.mesh.is_some() != in_memory_mesh {
         return Err(ProblemError::Mismatch(
-            "a mesh is given in memory exactly when mesh.kind = \"gmsh\" has no `file`"
-                .to_string(),
+            "a mesh is given in memory exactly when mesh.kind = \"gmsh\" has no `file`".to_string(),
         ));
     }
     let nodal = config.thickness.kind == ThicknessKind::Nodal;

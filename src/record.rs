@@ -129,18 +129,16 @@ fn recorded_config(floe: &Floe, dir: &Path) -> Result<crate::config::Config, Out
     let mut config = floe.config().clone();
     if floe.mesh_in_memory() {
         let path = dir.join(MESH_FILE);
-        let text = crate::mesh::gmsh::msh_text(floe.solver().mesh()).map_err(|e| {
-            OutputError::Write {
+        let text =
+            crate::mesh::gmsh::msh_text(floe.solver().mesh()).map_err(|e| OutputError::Write {
                 path: path.clone(),
                 message: e.to_string(),
-            }
-        })?;
+            })?;
         output::write_atomic(&path, text.as_bytes())?;
         config.mesh.file = Some(MESH_FILE.to_string());
     }
     if floe.thickness_in_memory() {
-        let text =
-            crate::thickness::nodal_values_text(&floe.solver().elements().nodal_thickness);
+        let text = crate::thickness::nodal_values_text(&floe.solver().elements().nodal_thickness);
         output::write_atomic(&dir.join(THICKNESS_FILE), text.as_bytes())?;
         config.thickness.file = Some(THICKNESS_FILE.to_string());
     }

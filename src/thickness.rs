@@ -340,7 +340,10 @@ mod tests {
         for bad in ["-1", "0", "NaN", "inf"] {
             let e = parse_nodal_values(&format!("1\n{bad}\n")).unwrap_err();
             assert_eq!(e.line, 2, "{bad}");
-            assert!(e.to_string().contains(bad) && e.message.contains("node 1"), "{e}");
+            assert!(
+                e.to_string().contains(bad) && e.message.contains("node 1"),
+                "{e}"
+            );
         }
     }
 

@@ -427,6 +427,59 @@ fn a_gridded_thickness_is_interpolated_bilinearly() {
 }
 
 #[test]
+fn nodal_thickness_values_equal_the_same_values_on_a_grid() {
+    // A valley of thin ice along x = 500 m, h = 1 − 0.5 exp(−((x − 500)/60)²), given at the
+    // 21 × 21 nodes of the structured mesh twice: as a grid at exactly the nodes (bilinear
+    // interpolation gives back each value there) and as nodal values in the mesh's node
+    // order (row by row from the lower-left corner, x fastest). Both give the same nodal h,
+    // so the same run to the last digit.
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let (mut grid, mut nodal) = (String::from("x,y,h\n"), String::from("# h, m\n"));
+    for j in 0..=20 {
+        for i in 0..=20 {
+            let (x, y) = (1000.0 * i as f64 / 20.0, 1000.0 * j as f64 / 20.0);
+            let h = 1.0 - 0.5 * (-((x - 500.0) / 60.0f64).powi(2)).exp();
+            grid.push_str(&format!("{x:?},{y:?},{h:?}\n"));
+            nodal.push_str(&format!("{h:?}\n"));
+        }
+    }
+    std::fs::write(dir.path().join("grid.csv"), grid).expect("the grid file");
+    std::fs::write(dir.path().join("nodal.csv"), nodal).expect("the nodal file");
+    let run = |kind: &str, file: &str| {
+        let kind = format!("thickness.kind={kind}");
+        let file = format!(
+            "thickness.file={:?}",
+            dir.path().join(file).display().to_string()
+        );
+        let mut v = run_json(&[
+            "--set",
+            "mesh.nx=20",
+            "--set",
+            "mesh.ny=20",
+            "--set",
+            &kind,
+            "--set",
+            &file,
+            "--set",
+            "loading.step=5000",
+        ]);
+        // Timings differ from run to run.
+        for key in ["seconds", "timings"] {
+            v.as_object_mut().expect("a summary").remove(key);
+        }
+        for step in v["steps"].as_array_mut().expect("steps") {
+            step.as_object_mut().expect("a step").remove("seconds");
+        }
+        v
+    };
+    let (gridded, nodal) = (run("grid", "grid.csv"), run("nodal", "nodal.csv"));
+    assert_eq!(gridded, nodal);
+    // The valley lowers the uniform floe's 75 kN/m on this mesh.
+    let critical = nodal["critical_load"].as_f64().expect("it breaks");
+    assert!(critical < 75e3, "{critical}");
+}
+
+#[test]
 fn a_scaled_displacement_follows_the_load_factor() {
     use floecrack::problem::{Component, Dirichlet};
     let mesh =

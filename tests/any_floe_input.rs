@@ -179,6 +179,57 @@ fn bad_meshes_and_grids_are_refused_naming_the_file() {
 }
 
 #[test]
+fn bad_nodal_thickness_files_are_refused_naming_the_file_line_and_value() {
+    // The 2 × 2 structured mesh has 9 nodes.
+    let nodal = |text: &str| {
+        refused(
+            &[("h.csv", text)],
+            &[
+                "mesh.nx=2",
+                "mesh.ny=2",
+                "thickness.kind=\"nodal\"",
+                "thickness.file=\"DIR/h.csv\"",
+            ],
+        )
+    };
+    let e = nodal("1\n1\n# a comment\noops\n1\n1\n1\n1\n1\n1\n");
+    assert_names(
+        &e,
+        &["thickness.file", "h.csv line 4", "`oops` is not a number"],
+    );
+    let e = nodal("1\n1\n1\n-0.5\n1\n1\n1\n1\n1\n");
+    assert_names(&e, &["h.csv line 4", "-0.5 m of node 3", "not a positive"]);
+    let e = nodal("1\nNaN\n1\n1\n1\n1\n1\n1\n1\n");
+    assert_names(&e, &["h.csv line 2", "NaN"]);
+    let e = nodal("1\n1\n1\n1\n1\n1\n1\n1\n");
+    assert_names(
+        &e,
+        &[
+            "thickness.file",
+            "h.csv",
+            "8 nodal thickness values for the 9 nodes",
+        ],
+    );
+    let e = nodal("1\n1\n1\n1\n1\n1\n1\n1\n1\n\n2\n");
+    assert_names(
+        &e,
+        &["h.csv line 11", "value 10 is one too many", "9 nodes"],
+    );
+    // Without a file, and on a mesh whose nodes are made by the run.
+    let e = refused(&[], &["thickness.kind=\"nodal\""]);
+    assert_names(&e, &["thickness.file", "needs `file`"]);
+    let e = refused(
+        &[("h.csv", "1\n")],
+        &[
+            DELAUNAY,
+            "thickness.kind=\"nodal\"",
+            "thickness.file=\"DIR/h.csv\"",
+        ],
+    );
+    assert_names(&e, &["thickness.kind", "mesh.kind = \"delaunay\"", "grid"]);
+}
+
+#[test]
 fn a_grid_that_misses_part_of_the_floe_is_refused() {
     // The grid covers [0, 500] of the 1 km floe.
     let e = refused(

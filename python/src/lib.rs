@@ -342,7 +342,9 @@ fn run_config(
                         if cancel.is_cancelled() {
                             return;
                         }
-                        let text = with_json.then(|| serde_json::to_string(step).ok()).flatten();
+                        let text = with_json
+                            .then(|| serde_json::to_string(step).ok())
+                            .flatten();
                         if step_sender.send((index, text)).is_ok() {
                             let _ = answers.recv();
                         }
@@ -481,9 +483,8 @@ fn split(
 fn ensemble_mesh_file(directory: &std::path::Path, mesh: &Mesh) -> PyResult<PathBuf> {
     let text =
         floecrack::mesh::gmsh::msh_text(mesh).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    std::fs::create_dir_all(directory).map_err(|e| {
-        PyOSError::new_err(format!("cannot create {}: {e}", directory.display()))
-    })?;
+    std::fs::create_dir_all(directory)
+        .map_err(|e| PyOSError::new_err(format!("cannot create {}: {e}", directory.display())))?;
     let path = directory.join(record::MESH_FILE);
     let path = std::path::absolute(&path).unwrap_or(path);
     match std::fs::read(&path) {

@@ -955,10 +955,7 @@ fn expect_end(cursor: &mut Cursor, name: &str) -> Result<(), Fault> {
 pub fn msh_text(mesh: &Mesh) -> Result<String, UnwritableName> {
     use std::fmt::Write;
     let patches = mesh.patches();
-    if let Some(p) = patches
-        .iter()
-        .find(|p| p.name.contains(['"', '\n', '\r']))
-    {
+    if let Some(p) = patches.iter().find(|p| p.name.contains(['"', '\n', '\r'])) {
         return Err(UnwritableName(p.name.clone()));
     }
     let nodes = mesh.nodes();
@@ -1144,7 +1141,12 @@ mod tests {
     #[test]
     fn a_written_mesh_reads_back_the_same() {
         // A graded, clockwise-given mesh with patches: the text holds every number exactly.
-        let nodes = vec![[0.0, 0.0], [0.1 + 0.2, 0.0], [0.3, 1.0 / 3.0], [-1e-7, 2.5e8]];
+        let nodes = vec![
+            [0.0, 0.0],
+            [0.1 + 0.2, 0.0],
+            [0.3, 1.0 / 3.0],
+            [-1e-7, 2.5e8],
+        ];
         let triangles = vec![[0, 2, 1], [0, 2, 3]];
         let patches = vec![
             Patch::new("south", vec![[0, 1]]),
