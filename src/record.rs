@@ -146,8 +146,8 @@ fn recorded_config(floe: &Floe, dir: &Path) -> Result<crate::config::Config, Out
 }
 
 /// Writes the outputs of a finished run of `floe` (its `report`) into `dir`: `config.toml`
-/// (and the data of a floe given in memory, see [`recorded_config`]),
-/// with `fields` `fields.vtu`, the pictures, `fragments.geojson` when the floe broke and,
+/// (and the mesh and nodal thickness of a floe given in memory, [`MESH_FILE`] and
+/// [`THICKNESS_FILE`]), with `fields` `fields.vtu`, the pictures, `fragments.geojson` when the floe broke and,
 /// last, `summary.json`. Returns the picture of the final state. [`run_recorded`] ends with
 /// it; a caller that ran the floe itself (the Python bindings) writes the same files.
 pub fn write_outputs(

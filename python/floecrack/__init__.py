@@ -783,7 +783,8 @@ class Result:
 
     @property
     def config(self):
-        """The resolved configuration of the run, as a dict (the run's ``config.toml``)."""
+        """The resolved configuration of the run, as a dict (the run's ``config.toml``, less
+        the files :meth:`write` adds for a mesh or nodal thickness given in memory)."""
         return json.loads(self._run.config_json())
 
     @property
@@ -845,7 +846,11 @@ class Result:
     def write(self, directory):
         """Writes the command line's files into ``directory`` (created when missing):
         ``config.toml``, ``fields.vtu``, ``thickness.png``, ``phase.png``, ``ramp.png`` for a
-        ramp, ``fragments.geojson`` when it broke and, last, ``summary.json``."""
+        ramp, ``fragments.geojson`` when it broke and, last, ``summary.json``. A mesh or
+        nodal thickness given as arrays (:meth:`Floe.from_mesh`, ``thickness=`` an array) is
+        written to ``mesh.msh`` (Gmsh MSH 4.1) and ``thickness.csv`` there, replacing files
+        of those names, and ``config.toml`` names them, so that ``floecrack run
+        DIR/config.toml`` runs the same floe."""
         self._run.write(os.fspath(directory))
 
     def __repr__(self):
