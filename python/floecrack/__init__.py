@@ -22,6 +22,7 @@ the key; a failure of the solver raises :class:`NumericalError`.
 import copy
 import json
 import math
+import operator
 import os
 import tempfile
 
@@ -302,9 +303,10 @@ class Floe:
         """
         config = {"floe": {"shape": "rectangle", "width": width, "height": height},
                   "mesh": {"kind": "structured", "nx": nx, "ny": ny}}
-        shape = None
-        if isinstance(nx, int) and isinstance(ny, int):
-            shape = (ny + 1, nx + 1)
+        try:
+            shape = (operator.index(ny) + 1, operator.index(nx) + 1)
+        except TypeError:
+            shape = None  # the configuration refuses such nx, ny
         return cls._made(config, thickness, loads, support, sections, contacts, contact_width,
                          shape=shape)
 

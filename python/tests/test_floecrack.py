@@ -479,6 +479,10 @@ def test_nodal_thickness_on_any_mesh_equals_the_gridded_one(tmp_path):
     ]
     results = [floe.ramp(progress=False) for floe in runs]
     assert runs[2].resolved()["thickness"]["kind"] == "nodal"
+    # A Gmsh file of the same mesh, with the values in its node order.
+    results[2].write(tmp_path / "w")
+    gmsh = floecrack.Floe.from_gmsh(tmp_path / "w" / "mesh.msh", thickness=h)
+    results.append(gmsh.ramp(progress=False))
     reference = results[0]
     assert reference.critical_load < 75e3
     for result in results[1:]:
