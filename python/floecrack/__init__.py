@@ -93,7 +93,7 @@ def _ring(points):
 def _is_nodal(thickness):
     """Whether a ``thickness`` argument is an array of nodal values (not a list of segments)."""
     if hasattr(thickness, "shape") and hasattr(thickness, "tolist"):
-        return True
+        return len(thickness.shape) > 0  # a numpy scalar is a uniform thickness
     return (isinstance(thickness, (list, tuple)) and len(thickness) > 0
             and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in thickness))
 
@@ -133,7 +133,7 @@ def _thickness(thickness):
         raise ValueError(_NODAL_NEEDS_A_MESH)
     if isinstance(thickness, bool):
         raise TypeError("`thickness`: expected a number, a dict or a list of segments")
-    if isinstance(thickness, (int, float)):
+    if isinstance(thickness, (int, float, np.number)):
         return {"kind": "uniform", "value": float(thickness)}
     if isinstance(thickness, dict):
         return copy.deepcopy(thickness)
