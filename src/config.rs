@@ -1610,6 +1610,15 @@ impl Config {
                 unused("angle_range", "kind = \"dfn\"");
             }
         }
+        if t.kind == ThicknessKind::Nodal {
+            // Nodal values are the P1 thickness itself: nothing is sampled or floored.
+            if t.sampling != d.sampling {
+                unused("sampling", "a thickness field such as kind = \"grid\"");
+            }
+            if t.floor != d.floor {
+                unused("floor", "a thickness field such as kind = \"grid\"");
+            }
+        }
         if t.kind == ThicknessKind::Dfn && t.count == 0 {
             out.push(
                 "thickness.count = 0: the random network has no lines, so the floe is uniform"

@@ -215,6 +215,37 @@ fn bad_nodal_thickness_files_are_refused_naming_the_file_line_and_value() {
         &e,
         &["h.csv line 11", "value 10 is one too many", "9 nodes"],
     );
+    // A setting that does not apply is a warning, not an error.
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    std::fs::write(dir.path().join("h.csv"), "1\n".repeat(9)).expect("an input file");
+    let set = format!(
+        "thickness.file={:?}",
+        dir.path().join("h.csv").display().to_string()
+    );
+    let args = [
+        "run",
+        "--quiet",
+        "--fields",
+        "none",
+        "--out",
+        "out",
+        "--set",
+        "mesh.nx=2",
+        "--set",
+        "mesh.ny=2",
+        "--set",
+        "thickness.kind=\"nodal\"",
+        "--set",
+        &set,
+        "--set",
+        "thickness.sampling=\"quadrature\"",
+        "--set",
+        "loading.kind=\"tension\"",
+    ];
+    let r = common::floecrack_in(dir.path(), args);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    assert_names(&stderr, &["`thickness.sampling` has no effect"]);
     // Without a file, and on a mesh whose nodes are made by the run.
     let e = refused(&[], &["thickness.kind=\"nodal\""]);
     assert_names(&e, &["thickness.file", "needs `file`"]);
