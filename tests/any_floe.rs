@@ -467,8 +467,10 @@ fn nodal_thickness_values_equal_the_same_values_on_a_grid() {
         for key in ["seconds", "timings"] {
             v.as_object_mut().expect("a summary").remove(key);
         }
-        for step in v["steps"].as_array_mut().expect("steps") {
-            step.as_object_mut().expect("a step").remove("seconds");
+        for key in ["steps", "settle"] {
+            for step in v[key].as_array_mut().into_iter().flatten() {
+                step.as_object_mut().expect("a step").remove("seconds");
+            }
         }
         v
     };
