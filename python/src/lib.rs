@@ -546,16 +546,16 @@ fn run_ensemble(
     force: bool,
     mesh: Option<MeshArrays<'_>>,
 ) -> PyResult<String> {
-    let sets_kind = config
-        .and_then(|d| d.get_item("thickness").ok().flatten())
-        .and_then(|t| t.cast::<PyDict>().ok().map(|t| t.contains("kind")))
-        .transpose()?
-        .unwrap_or(false);
-    let extra = if sets_kind {
-        Vec::new()
-    } else {
-        vec!["thickness.kind=dfn".to_string()]
+    // The ensemble's defaults (the random network, no settled cracks) for the keys the dict
+    // does not set, as the command line puts them before a configuration file.
+    let sets = |section: &str, key: &str| -> bool {
+        config
+            .and_then(|d| d.get_item(section).ok().flatten())
+            .and_then(|t| t.cast::<PyDict>().ok().map(|t| t.contains(key)))
+            .and_then(Result::ok)
+            .unwrap_or(false)
     };
+    let extra = ensemble::ensemble_defaults(sets);
     // The dict's own keys come after the network default, as a file's do on the command line.
     let mut overrides = extra;
     if let Some(d) = config {
