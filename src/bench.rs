@@ -11,14 +11,15 @@ use std::time::Instant;
 
 /// The `--set` overrides that select the paper's plain method: a direct factorisation of
 /// both systems every iteration, plain alternation, every load of the ramp, each step to
-/// the paper's ϵ = 1e-6 with the plain stop.
-pub const PLAIN_METHOD: [&str; 6] = [
+/// the paper's ϵ = 1e-6 with the plain stop, and plain iterations in the breaking step.
+pub const PLAIN_METHOD: [&str; 7] = [
     "solver.elasticity_solver=direct",
     "solver.phase_solver=direct",
     "solver.acceleration=none",
     "loading.search=ramp",
     "loading.tolerance=1e-6",
     "loading.rate_aware=false",
+    "loading.breaking=plain",
 ];
 
 /// The median cost of each part of one staggered iteration, seconds.
@@ -171,7 +172,13 @@ pub enum Case {
     /// The traction ramps of 20 random floes, as `floecrack ensemble --samples 20`, with as
     /// many floes at a time as there are cores.
     Ensemble20,
+    /// The traction ramps of the random floes of seeds 1–9, one after the other on one
+    /// thread (not part of [`Case::ALL`]: about a minute on the paper's mesh).
+    DfnRamps,
 }
+
+/// The seeds of [`Case::DfnRamps`].
+pub const DFN_RAMP_SEEDS: std::ops::RangeInclusive<u64> = 1..=9;
 
 impl Case {
     /// All cases, in the order they are reported.
@@ -189,12 +196,16 @@ impl Case {
             Case::LineRamp => "line-ramp",
             Case::DfnTension => "dfn-tension",
             Case::Ensemble20 => "ensemble-20",
+            Case::DfnRamps => "dfn-ramps",
         }
     }
 
     /// The case called `name`.
     pub fn from_name(name: &str) -> Option<Case> {
-        Case::ALL.into_iter().find(|c| c.name() == name)
+        Case::ALL
+            .into_iter()
+            .chain([Case::DfnRamps])
+            .find(|c| c.name() == name)
     }
 
     /// The `--set` overrides that turn the paper's setup into this case.
@@ -208,6 +219,7 @@ impl Case {
                 "loading.kind=tension",
             ],
             Case::Ensemble20 => &["thickness.kind=dfn", "thickness.seed=1"],
+            Case::DfnRamps => &["thickness.kind=dfn"],
         }
     }
 }
@@ -225,6 +237,8 @@ pub struct CaseBench {
     pub fractured: bool,
     /// N/m, traction ramps only.
     pub critical_load: Option<f64>,
+    /// N/m, floe by floe, for [`Case::DfnRamps`] (empty otherwise).
+    pub critical_loads: Vec<Option<f64>>,
     pub timings: Timings,
 }
 
@@ -241,8 +255,10 @@ pub fn case_config(case: Case, extra: &[String]) -> Result<Config, ConfigError> 
 
 /// Runs one case end to end.
 pub fn bench_case(case: Case, config: &Config) -> Result<CaseBench, BenchError> {
-    if case == Case::Ensemble20 {
-        return bench_ensemble(config, 20);
+    match case {
+        Case::Ensemble20 => return bench_ensemble(config, 20),
+        Case::DfnRamps => return bench_floes(config),
+        _ => {}
     }
     let started = Instant::now();
     let cpu_started = thread_cpu_seconds();
@@ -256,8 +272,40 @@ pub fn bench_case(case: Case, config: &Config) -> Result<CaseBench, BenchError> 
         load_steps: report.steps.len(),
         fractured: report.fractured,
         critical_load: report.critical_load,
+        critical_loads: Vec::new(),
         timings: report.timings,
     })
+}
+
+/// Runs the floes of [`Case::DfnRamps`] one after the other; the figures add up over them.
+fn bench_floes(config: &Config) -> Result<CaseBench, BenchError> {
+    let started = Instant::now();
+    let cpu_started = thread_cpu_seconds();
+    let mut total = CaseBench {
+        case: Case::DfnRamps.name(),
+        seconds: 0.0,
+        cpu_seconds: None,
+        iterations: 0,
+        load_steps: 0,
+        fractured: true,
+        critical_load: None,
+        critical_loads: Vec::new(),
+        timings: Timings::default(),
+    };
+    for seed in DFN_RAMP_SEEDS {
+        let mut c = config.clone();
+        c.thickness.seed = seed;
+        let mut floe = Floe::new(&c)?;
+        let report = floe.run(|_, _| {})?;
+        total.iterations += report.steps.iter().map(|s| s.iterations).sum::<usize>();
+        total.load_steps += report.steps.len();
+        total.fractured &= report.fractured;
+        total.critical_loads.push(report.critical_load);
+        total.timings = total.timings.plus(&report.timings);
+    }
+    total.seconds = started.elapsed().as_secs_f64();
+    total.cpu_seconds = Some(thread_cpu_seconds() - cpu_started);
+    Ok(total)
 }
 
 /// A failure of a benchmark case.
@@ -289,6 +337,7 @@ fn bench_ensemble(config: &Config, samples: u64) -> Result<CaseBench, BenchError
         load_steps: 0,
         fractured: outcome.fractured == outcome.results.len(),
         critical_load: None,
+        critical_loads: Vec::new(),
         timings: Timings::default(),
     })
 }

@@ -9,7 +9,7 @@
 pub use crate::material::{FractureModel, Lame, PsiForm, Split, SplitMode, ToughnessScaling};
 pub use crate::mesh::Diagonal;
 pub use crate::problem::{PhaseBoundary, PhaseMass, Support};
-pub use crate::protocols::{Search, StartFrom};
+pub use crate::protocols::{Breaking, Search, StartFrom};
 pub use crate::solver::{Acceleration, ElasticitySolver, Irreversibility, PhaseSolver};
 pub use crate::thickness::Sampling;
 use serde::{Deserialize, Serialize};
@@ -473,6 +473,8 @@ pub struct LoadingConfig {
     /// The traction ramp's steps also stop only when the contraction's error estimate
     /// change·ρ/(1 − ρ) is below ϵ (MODEL.md, Staggered minimisation).
     pub rate_aware: bool,
+    /// How a traction ramp's step iterates once the floe has started to break.
+    pub breaking: Breaking,
 }
 
 impl Default for LoadingConfig {
@@ -487,6 +489,7 @@ impl Default for LoadingConfig {
             search: ramp.search,
             tolerance: None,
             rate_aware: ramp.criteria.rate_aware,
+            breaking: ramp.breaking,
         }
     }
 }
@@ -957,6 +960,14 @@ impl Config {
                 return Err(ConfigError::key(
                     "loading.step",
                     format!("gives {steps} load steps; at most 1e6 are allowed"),
+                ));
+            }
+            if l.breaking == Breaking::Accelerated && !self.solver.early_stop {
+                // Without early stopping a breaking step's final state is a result, and an
+                // over-relaxed iteration need not reach the plain one's.
+                return Err(ConfigError::key(
+                    "loading.breaking",
+                    "\"accelerated\" needs solver.early_stop = true (it changes how a breaking step runs, which only the early-stopped ramp leaves out of its results)",
                 ));
             }
         }
@@ -1918,6 +1929,37 @@ mod tests {
         assert!(e.to_string().contains("line 2"), "{e}");
         let e = from_text("", &["mesh.nx=abc"]).unwrap_err();
         assert!(e.to_string().contains("mesh.nx"), "{e}");
+    }
+
+    #[test]
+    fn the_accelerated_breaking_step_needs_early_stopping() {
+        let c = from_text("", &["loading.breaking=accelerated"]).unwrap();
+        assert_eq!(c.loading.breaking, Breaking::Accelerated);
+        assert_eq!(
+            from_text("", &[]).unwrap().loading.breaking,
+            Breaking::Plain
+        );
+        let e = from_text(
+            "[loading]\nbreaking = \"accelerated\"\n[solver]\nearly_stop = false\n",
+            &[],
+        )
+        .unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("loading.breaking"));
+        assert!(e.to_string().contains("early_stop"), "{e}");
+        let e = from_text("", &["loading.breaking=fast"]).unwrap_err();
+        assert!(e.to_string().contains("loading.breaking"), "{e}");
+        // Displacement loading has no breaking step: the key is ignored there.
+        assert!(
+            from_text(
+                "",
+                &[
+                    "loading.kind=tension",
+                    "loading.breaking=accelerated",
+                    "solver.early_stop=false"
+                ]
+            )
+            .is_ok()
+        );
     }
 
     #[test]

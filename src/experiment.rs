@@ -687,6 +687,7 @@ impl Floe {
                 step: l.step,
                 max: l.max,
                 search: l.search,
+                breaking: l.breaking,
                 start_from: c.solver.start,
                 early_stop: c.solver.early_stop,
                 criteria: ramp_criteria,

@@ -8,7 +8,8 @@
 use crate::post;
 use crate::problem::Problem;
 use crate::solver::{
-    Irreversibility, Outcome, Snapshot, SolverError, SolverOptions, Staggered, StopCriteria,
+    Irreversibility, Outcome, OverRelaxation, Snapshot, SolverError, SolverOptions, Staggered,
+    StopCriteria,
 };
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -52,6 +53,32 @@ pub const CONTRACTION_COEFFICIENT: f64 = 0.42;
 
 /// The adaptive search aims its next probe at this fraction of the predicted critical load.
 pub const PROBE_FRACTION: f64 = 0.9;
+
+/// How a traction ramp's step iterates once the floe has started to break (MODEL.md,
+/// Critical stress).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Breaking {
+    /// Plain iterations until the fracture test holds (the paper).
+    Plain,
+    /// Once the step runs away (max|Δs| growing for [`RELAXATION_AFTER`] iterations),
+    /// over-relaxed iterates ([`RELAXATION_FACTOR`]); and the floe counts as broken as soon
+    /// as it is running away with min s below the test's s* ([`TractionFracture::runaway`]).
+    /// Only with early stopping, the paper's test and `irreversibility = none`; otherwise it
+    /// runs as [`Breaking::Plain`].
+    Accelerated,
+}
+
+/// ω of [`Breaking::Accelerated`]'s over-relaxed iterates (measured on the uniform and
+/// random floes, MODEL.md, Critical stress).
+pub const RELAXATION_FACTOR: f64 = 3.0;
+
+/// The growing changes in a row after which [`Breaking::Accelerated`] over-relaxes.
+pub const RELAXATION_AFTER: usize = 2;
+
+/// The growing changes in a row, with min s below s* and lower than before them, after
+/// which [`Breaking::Accelerated`] counts the floe as broken ([`TractionFracture::runaway`]).
+pub const RUNAWAY_ITERATIONS: usize = 3;
 
 /// How each load step starts (MODEL.md, Staggered minimisation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -127,6 +154,22 @@ pub struct TractionFracture {
 }
 
 impl TractionFracture {
+    /// The earlier verdict of [`Breaking::Accelerated`] (paper's test only): min s is below
+    /// s* and the iteration is running away, its max|Δs| having grown for the last
+    /// [`RUNAWAY_ITERATIONS`] iterations in a row while min s fell. Near a stable state the
+    /// staggered map contracts, so its changes shrink; growing ones mean the iterate is
+    /// leaving every basin of an intact state, and with s* reached the crack has formed: the
+    /// plain iteration goes on to max |u| > 1 m. On every holding step of 200 random floes
+    /// (40 × 40) and of the paper mesh's floes measured, the change never grew once.
+    pub fn runaway(&self, solver: &Staggered) -> bool {
+        let growth = solver.growth();
+        let min_phase = solver.phase_range().0;
+        self.fragments.is_none()
+            && growth.iterations >= RUNAWAY_ITERATIONS
+            && min_phase < self.min_phase
+            && min_phase < growth.min_phase_before
+    }
+
     /// Whether the solver's state has broken.
     pub fn holds(&self, solver: &Staggered) -> bool {
         match &self.fragments {
@@ -161,6 +204,8 @@ pub struct RampOptions {
     /// load ([`PROBE_FRACTION`]; a fraction above 1 overshoots on purpose, to test the way
     /// back).
     pub probe_fraction: f64,
+    /// How a step iterates once the floe has started to break.
+    pub breaking: Breaking,
 }
 
 impl Default for RampOptions {
@@ -186,6 +231,7 @@ impl Default for RampOptions {
                 fragments: None,
             },
             probe_fraction: PROBE_FRACTION,
+            breaking: Breaking::Plain,
         }
     }
 }
@@ -362,8 +408,19 @@ fn load_step_measured(
     solver.set_load_factor(load);
     let test = options.fracture;
     let early = options.early_stop;
-    let outcome = solver.minimise(options.criteria, |s| early && test.holds(s))?;
-    let fractured = test.holds(solver);
+    // The accelerated breaking step only where the verdict is all that is used.
+    let accelerated = options.breaking == Breaking::Accelerated
+        && early
+        && test.fragments.is_none()
+        && solver.options().irreversibility == Irreversibility::None;
+    let relaxation = accelerated.then_some(OverRelaxation {
+        factor: RELAXATION_FACTOR,
+        after: RELAXATION_AFTER,
+    });
+    let outcome = solver.minimise_with(options.criteria, relaxation, |s| {
+        early && (test.holds(s) || (accelerated && test.runaway(s)))
+    })?;
+    let fractured = test.holds(solver) || (accelerated && test.runaway(solver));
     let reaction = post::elastic_force(solver.discretisation(), solver.state(), probe);
     Ok((
         StepRecord::of(solver, Some(load), &outcome, reaction, fractured, started),

@@ -3,7 +3,8 @@
 //! direct solves, plain staggered iteration, the full ramp.
 
 use floecrack::config::{
-    Acceleration, Config, ConfigSource, ElasticitySolver, LoadingKind, PhaseSolver, Search,
+    Acceleration, Breaking, Config, ConfigSource, ElasticitySolver, LoadingKind, PhaseSolver,
+    Search,
 };
 use floecrack::experiment::{Floe, RunReport, paper_problem};
 use floecrack::protocols::{self, RampOptions};
@@ -155,6 +156,19 @@ fn critical_loads_agree_with_the_plain_ramp() {
             );
             assert_eq!(report.fractured, reference.fractured);
         }
+        // The accelerated breaking step, with the fast solvers and with the plain ones.
+        let mut accelerated = c.clone();
+        accelerated.loading.breaking = Breaking::Accelerated;
+        for (name, variant) in [
+            ("fast solvers", fast(accelerated.clone(), Search::Ramp)),
+            ("plain solvers", plain(accelerated)),
+        ] {
+            let (report, _, _) = run(&variant);
+            assert_eq!(
+                report.critical_load, reference.critical_load,
+                "{floe:?}: accelerated breaking, {name}"
+            );
+        }
     }
 }
 
@@ -202,33 +216,112 @@ const FAST_RAMP: [&str; 3] = [
     "loading.rate_aware=true",
 ];
 
-/// The critical loads of random floes `seeds` with the fast ramp, and with the paper's ramp
-/// (every load, each from the last, ϵ = 1e-6, the plain stop), both with the default
-/// solvers (which `critical_loads_agree_with_the_plain_ramp` compares with the plain
-/// method), on `mesh`: they must be the same floe by floe.
-fn fast_ramp_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) {
-    let mut broken = 0;
-    let (mut fast_steps, mut plain_steps) = (0, 0);
+/// What a set of ramps took, added up over the floes.
+#[derive(Debug, Default, Clone, Copy)]
+struct RampCounts {
+    load_steps: usize,
+    iterations: usize,
+    factorisations: usize,
+    /// Floes that broke below the ramp's max.
+    broken: usize,
+    /// Floes whose breaking step ended on the early verdict of `loading.breaking =
+    /// "accelerated"` (broken with max |u| still below the paper's 1 m).
+    early_verdicts: usize,
+    over_relaxed_steps: usize,
+}
+
+/// The critical loads of random floes `seeds` with each of `variants` (keys added to the
+/// floe's, and the search), and with the paper's ramp (every load, each from the last,
+/// ϵ = 1e-6, the plain stop, plain breaking steps), all with the default solvers (which
+/// `critical_loads_agree_with_the_plain_ramp` compares with the plain method), on `mesh`:
+/// they must be the same floe by floe. Returns the paper ramp's counts, then each
+/// variant's.
+fn ramps_agree(
+    mesh: &[&str],
+    seeds: std::ops::Range<u64>,
+    variants: &[(&[&str], Search)],
+) -> Vec<RampCounts> {
+    let mut counts = vec![RampCounts::default(); variants.len() + 1];
     for seed in seeds {
         let seed_key = format!("thickness.seed={seed}");
         let mut keys = vec!["thickness.kind=dfn", seed_key.as_str()];
         keys.extend_from_slice(mesh);
         let (reference, _, _) = run(&fast(small_floe(&keys), Search::Ramp));
-        keys.extend_from_slice(&FAST_RAMP);
-        let (report, _, _) = run(&fast(small_floe(&keys), Search::Adaptive));
-        assert_eq!(
-            report.critical_load, reference.critical_load,
-            "seed {seed}: the fast ramp's critical load differs from the plain ramp's"
-        );
-        broken += usize::from(reference.critical_load.is_some());
-        fast_steps += report.steps.len();
-        plain_steps += reference.steps.len();
+        let mut add = |k: usize, report: &RunReport| {
+            let c = &mut counts[k];
+            c.load_steps += report.steps.len();
+            c.iterations += report.steps.iter().map(|s| s.iterations).sum::<usize>();
+            c.factorisations += report.timings.elasticity_factorizations;
+            c.broken += usize::from(report.critical_load.is_some());
+            c.early_verdicts += usize::from(
+                report
+                    .steps
+                    .iter()
+                    .any(|s| s.fractured && s.max_displacement <= 1.0),
+            );
+            c.over_relaxed_steps += report.timings.over_relaxed_steps;
+        };
+        add(0, &reference);
+        for (k, (extra, search)) in variants.iter().enumerate() {
+            let mut with = keys.clone();
+            with.extend_from_slice(extra);
+            let (report, _, _) = run(&fast(small_floe(&with), *search));
+            assert_eq!(
+                report.critical_load, reference.critical_load,
+                "seed {seed}, {extra:?}: the critical load differs from the paper ramp's"
+            );
+            assert_eq!(
+                report.fractured, reference.fractured,
+                "seed {seed}, {extra:?}"
+            );
+            add(k + 1, &report);
+        }
     }
-    assert!(broken > 0, "no floe broke below the ramp's max");
+    assert!(counts[0].broken > 0, "no floe broke below the ramp's max");
+    counts
+}
+
+/// The fast ramp finds the paper ramp's critical loads in fewer load steps.
+fn fast_ramp_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) {
+    let counts = ramps_agree(mesh, seeds, &[(&FAST_RAMP, Search::Adaptive)]);
+    let (plain, fast) = (counts[0], counts[1]);
     assert!(
-        fast_steps < plain_steps,
-        "the fast ramp took {fast_steps} load steps, the plain one {plain_steps}"
+        fast.load_steps < plain.load_steps,
+        "the fast ramp took {} load steps, the plain one {}",
+        fast.load_steps,
+        plain.load_steps
     );
+}
+
+/// The accelerated breaking step, alone and with the fast ramp, finds the paper ramp's
+/// critical loads in fewer iterations and factorisations, and both of its parts are used:
+/// the early verdict and over-relaxed iterates.
+fn accelerated_breaking_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) {
+    const ACCELERATED: [&str; 1] = ["loading.breaking=accelerated"];
+    let both: Vec<&str> = FAST_RAMP.iter().chain(&ACCELERATED).copied().collect();
+    let counts = ramps_agree(
+        mesh,
+        seeds,
+        &[(&ACCELERATED, Search::Ramp), (&both, Search::Adaptive)],
+    );
+    let (plain, accelerated, fast) = (counts[0], counts[1], counts[2]);
+    assert_eq!(
+        plain.early_verdicts + plain.over_relaxed_steps,
+        0,
+        "the plain breaking step used the accelerated one's verdict or iterates"
+    );
+    for (name, c) in [("accelerated", accelerated), ("with the fast ramp", fast)] {
+        assert!(
+            c.early_verdicts > 0 && c.over_relaxed_steps > 0,
+            "{name}: {c:?}"
+        );
+    }
+    assert!(
+        accelerated.iterations < plain.iterations
+            && accelerated.factorisations < plain.factorisations,
+        "accelerated {accelerated:?}, plain {plain:?}"
+    );
+    assert_eq!(accelerated.load_steps, plain.load_steps);
 }
 
 #[test]
@@ -239,16 +332,27 @@ fn the_fast_ramp_finds_the_plain_ramps_critical_loads_on_fifty_random_floes() {
 #[test]
 #[ignore = "the paper's 5 m cells on 1 km floes: minutes"]
 fn the_fast_ramp_finds_the_plain_ramps_critical_loads_on_the_paper_mesh() {
-    fast_ramp_agrees(
-        &[
-            "floe.width=1000",
-            "floe.height=1000",
-            "mesh.nx=200",
-            "mesh.ny=200",
-            "thickness.length_range=[500, 1500]",
-        ],
-        0..50,
-    );
+    fast_ramp_agrees(&PAPER_MESH, 0..50);
+}
+
+/// The paper's 1 km floe on its 200 × 200 mesh, with its segment lengths.
+const PAPER_MESH: [&str; 5] = [
+    "floe.width=1000",
+    "floe.height=1000",
+    "mesh.nx=200",
+    "mesh.ny=200",
+    "thickness.length_range=[500, 1500]",
+];
+
+#[test]
+fn the_accelerated_breaking_step_finds_the_plain_ramps_critical_loads_on_fifty_random_floes() {
+    accelerated_breaking_agrees(&[], 150..200);
+}
+
+#[test]
+#[ignore = "the paper's 5 m cells on 1 km floes: minutes"]
+fn the_accelerated_breaking_step_finds_the_plain_ramps_critical_loads_on_the_paper_mesh() {
+    accelerated_breaking_agrees(&PAPER_MESH, 1..6);
 }
 
 #[test]

@@ -19,7 +19,7 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 10)]
     pub iterations: usize,
     /// Also run these whole cases: uniform-ramp, line-ramp, dfn-tension, ensemble-20, or all
-    /// (repeatable).
+    /// of these (repeatable); and dfn-ramps (the ramps of random floes 1–9, not in all).
     #[arg(long = "case", value_name = "NAME")]
     pub cases: Vec<String>,
     /// Also measure the paper's plain method (direct solves of both systems every iteration,
@@ -29,6 +29,10 @@ pub struct BenchArgs {
     /// Override a configuration key for every measurement, e.g. --set solver.phase_solver=direct.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
+    /// Also run every case with this override added to the --set ones (repeatable), e.g.
+    /// --compare loading.breaking=accelerated, right after it, and print the ratios.
+    #[arg(long = "compare", value_name = "KEY=VALUE")]
+    pub compare: Vec<String>,
     /// Also write the figures as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -69,8 +73,9 @@ fn print_mesh(label: &str, b: &MeshBench) {
 }
 
 fn print_case(label: &str, r: &CaseBench) {
+    let kn = |l: Option<f64>| l.map_or("none".to_string(), |l| format!("{:.0}", l / 1e3));
     println!(
-        "case {} ({label}): {:.2} s{}, {} iterations{}, {}",
+        "case {} ({label}): {:.2} s{}, {} iterations{}{}, {}",
         r.case,
         r.seconds,
         r.cpu_seconds
@@ -82,11 +87,56 @@ fn print_case(label: &str, r: &CaseBench) {
         } else {
             String::new()
         },
+        if r.timings.elasticity_factorizations > 0 {
+            format!(
+                ", {} elasticity factorisations",
+                r.timings.elasticity_factorizations
+            )
+        } else {
+            String::new()
+        },
         match r.critical_load {
             Some(l) => format!("critical load {:.0} kN/m", l / 1e3),
+            None if !r.critical_loads.is_empty() => format!(
+                "critical loads {} kN/m",
+                r.critical_loads
+                    .iter()
+                    .map(|&l| kn(l))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
             None if r.load_steps == 0 => "floes run in parallel".to_string(),
             None if r.fractured => "fractured".to_string(),
             None => "not fractured".to_string(),
+        }
+    );
+}
+
+/// The ratios of a run `other` to the run `r` of the same case: iterations, factorisations
+/// and time (CPU time where both have it).
+fn print_ratios(what: &str, r: &CaseBench, other: &CaseBench) {
+    let ratio = |a: usize, b: usize| {
+        if b > 0 {
+            format!("{:.2}", a as f64 / b as f64)
+        } else {
+            "-".to_string()
+        }
+    };
+    let time = match (other.cpu_seconds, r.cpu_seconds) {
+        (Some(o), Some(r)) => format!("{:.2} in CPU time", o / r),
+        _ => format!("{:.2} in wall time", other.seconds / r.seconds),
+    };
+    println!(
+        "     {what} / floecrack: iterations {}, factorisations {}, {time}{}",
+        ratio(other.iterations, r.iterations),
+        ratio(
+            other.timings.elasticity_factorizations,
+            r.timings.elasticity_factorizations
+        ),
+        if other.critical_load == r.critical_load && other.critical_loads == r.critical_loads {
+            ", the same critical loads"
+        } else {
+            ", different critical loads"
         }
     );
 }
@@ -122,7 +172,7 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         } else {
             cases.push(Case::from_name(name).ok_or_else(|| {
                 Failure::Input(format!(
-                    "--case {name}: unknown case (expected uniform-ramp, line-ramp, dfn-tension, ensemble-20 or all)"
+                    "--case {name}: unknown case (expected uniform-ramp, line-ramp, dfn-tension, ensemble-20, dfn-ramps or all)"
                 ))
             })?);
         }
@@ -166,6 +216,13 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
     }
     let mut case_results = Vec::new();
     let mut plain_cases = Vec::new();
+    let mut compared_cases = Vec::new();
+    let mut compared_overrides = args.overrides.clone();
+    compared_overrides.extend_from_slice(&args.compare);
+    if !args.compare.is_empty() {
+        // Fail on a bad --compare before any case runs.
+        config_with(&compared_overrides)?;
+    }
     for case in cases {
         let config =
             case_config(case, &args.overrides).map_err(|e| Failure::Input(e.to_string()))?;
@@ -185,6 +242,15 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
             println!("     {:.1}× faster{cpu_ratio}", p.seconds / r.seconds);
             plain_cases.push(p);
         }
+        if !args.compare.is_empty() {
+            let config = case_config(case, &compared_overrides)
+                .map_err(|e| Failure::Input(e.to_string()))?;
+            let q = bench_case(case, &config)
+                .map_err(|e| Failure::Run(format!("{}: {e}", case.name())))?;
+            print_case("compared", &q);
+            print_ratios("compared", &r, &q);
+            compared_cases.push(q);
+        }
         case_results.push(r);
     }
     if let Some(path) = &args.json {
@@ -194,6 +260,7 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
             "meshes": meshes,
             "cases": case_results,
             "plain": {"overrides": PLAIN_METHOD, "meshes": plain_meshes, "cases": plain_cases},
+            "compared": {"overrides": args.compare, "cases": compared_cases},
         });
         let text = serde_json::to_string_pretty(&doc).map_err(|e| Failure::Run(e.to_string()))?;
         write_atomic(path, text.as_bytes()).map_err(|e| Failure::Input(e.to_string()))?;

@@ -171,6 +171,10 @@ pub struct Timings {
     pub anderson_restarts: usize,
     /// Accelerated iterates rejected by the energy safeguard (they raised Π).
     pub anderson_rejections: usize,
+    /// Over-relaxed iterates of runaway load steps ([`OverRelaxation`]), and those the
+    /// energy safeguard rejected.
+    pub over_relaxed_steps: usize,
+    pub over_relaxation_rejections: usize,
 }
 
 impl Timings {
@@ -196,6 +200,9 @@ impl Timings {
             anderson_steps: self.anderson_steps + other.anderson_steps,
             anderson_restarts: self.anderson_restarts + other.anderson_restarts,
             anderson_rejections: self.anderson_rejections + other.anderson_rejections,
+            over_relaxed_steps: self.over_relaxed_steps + other.over_relaxed_steps,
+            over_relaxation_rejections: self.over_relaxation_rejections
+                + other.over_relaxation_rejections,
         }
     }
 }
@@ -222,6 +229,37 @@ impl StopCriteria {
             rate_aware: false,
         }
     }
+}
+
+/// Over-relaxation of a running-away load step (MODEL.md, Critical stress): once
+/// max|s − s_prev| has grown for `after` consecutive iterations, each next iterate is
+/// s_prev + ω(S(U(s_prev)) − s_prev), projected into the bounds of s, unless an
+/// over-relaxed iterate has raised the total potential (then the plain one is taken and the
+/// step goes on without over-relaxation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OverRelaxation {
+    /// ω > 1.
+    pub factor: f64,
+    /// Consecutive growing changes before the first over-relaxed iterate.
+    pub after: usize,
+}
+
+/// How the change of the staggered iteration has been growing: what a caller's stop test
+/// may ask ([`Staggered::growth`]) to see a load step running away from every stable state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Growth {
+    /// Consecutive iterations, up to the last, whose max|s − s_prev| exceeded the previous
+    /// iteration's (0 when the last one did not).
+    pub iterations: usize,
+    /// min s at the start of that run of iterations (before its first); +∞ when none.
+    pub min_phase_before: f64,
+}
+
+impl Growth {
+    const NONE: Growth = Growth {
+        iterations: 0,
+        min_phase_before: f64::INFINITY,
+    };
 }
 
 /// How the iterations of one load step ended.
@@ -279,6 +317,8 @@ pub struct Staggered {
     s_next: Vec<f64>,
     /// The plain image S(U(x)) of the last accelerated iterate, kept for the safeguard.
     s_plain: Vec<f64>,
+    /// The growth of the change in the current (or last) [`Staggered::minimise`].
+    growth: Growth,
     /// `history`: H per element, the largest driving density of the accepted steps
     /// (J/m³ per metre of thickness); empty otherwise.
     history: Vec<f64>,
@@ -358,6 +398,7 @@ impl Staggered {
             s_iterate: vec![0.0; ns],
             s_next: vec![0.0; ns],
             s_plain: vec![0.0; ns],
+            growth: Growth::NONE,
             history: match options.irreversibility {
                 Irreversibility::History => vec![0.0; mesh.triangles().len()],
                 _ => Vec::new(),
@@ -636,12 +677,31 @@ impl Staggered {
     pub fn minimise(
         &mut self,
         criteria: StopCriteria,
+        stop: impl FnMut(&Staggered) -> bool,
+    ) -> Result<Outcome, SolverError> {
+        self.minimise_with(criteria, None, stop)
+    }
+
+    /// [`Staggered::minimise`], and with `over_relaxation`, over-relaxed iterates once the
+    /// change has been growing ([`OverRelaxation`]): for load steps that a caller stops
+    /// as soon as its test says the floe has broken, where only that verdict matters (an
+    /// over-relaxed iteration need not follow the plain one's path to its state). While an
+    /// iterate is over-relaxed Anderson acceleration takes no step and its history is
+    /// dropped.
+    pub fn minimise_with(
+        &mut self,
+        criteria: StopCriteria,
+        over_relaxation: Option<OverRelaxation>,
         mut stop: impl FnMut(&Staggered) -> bool,
     ) -> Result<Outcome, SolverError> {
         self.set_linear_tolerance_for(criteria.tolerance);
         self.s_previous.copy_from_slice(&self.state.s);
+        self.growth = Growth::NONE;
+        // s_iterate: the free values of the iterate each iteration starts from.
         if let Some(anderson) = &mut self.anderson {
             anderson.reset();
+        }
+        if self.anderson.is_some() || over_relaxation.is_some() {
             self.s_iterate.copy_from_slice(self.phase.unknowns());
         }
         let mut outcome = Outcome {
@@ -653,12 +713,15 @@ impl Staggered {
         };
         let mut first_change = f64::NAN;
         let mut last_change = f64::NAN;
-        // After an accelerated step: the total potential of the plain state it replaced,
-        // which the accelerated iterate must not exceed once its u is known.
-        let mut potential_to_beat: Option<f64> = None;
+        let mut min_phase = self.phase_range().0;
+        // After an extrapolated step (Anderson's or over-relaxed): the total potential of the
+        // plain state it replaced, which the extrapolated iterate must not exceed once its u
+        // is known, and whether it was over-relaxed.
+        let mut potential_to_beat: Option<(f64, bool)> = None;
+        let mut relaxation_allowed = over_relaxation.is_some();
         while outcome.iterations < criteria.max_iterations {
             self.solve_displacement()?;
-            if let Some(plain) = potential_to_beat.take() {
+            if let Some((plain, relaxed)) = potential_to_beat.take() {
                 // Energy safeguard: plain alternation never raises Π, so an extrapolated
                 // iterate that does is rejected for the plain one (one extra elasticity
                 // solve), and the history is dropped.
@@ -669,7 +732,12 @@ impl Staggered {
                     if let Some(anderson) = &mut self.anderson {
                         anderson.reset();
                     }
-                    self.timings.anderson_rejections += 1;
+                    if relaxed {
+                        self.timings.over_relaxation_rejections += 1;
+                        relaxation_allowed = false;
+                    } else {
+                        self.timings.anderson_rejections += 1;
+                    }
                     self.solve_displacement()?;
                 }
             }
@@ -687,6 +755,15 @@ impl Staggered {
             }
             let ratio = change / last_change;
             last_change = change;
+            if ratio > 1.0 {
+                if self.growth.iterations == 0 {
+                    self.growth.min_phase_before = min_phase;
+                }
+                self.growth.iterations += 1;
+            } else {
+                self.growth = Growth::NONE;
+            }
+            min_phase = self.phase_range().0;
             if stop(self) {
                 outcome.stopped = true;
                 break;
@@ -698,7 +775,25 @@ impl Staggered {
                 outcome.converged = true;
                 break;
             }
-            if let Some(anderson) = &mut self.anderson {
+            let relax =
+                over_relaxation.filter(|r| relaxation_allowed && self.growth.iterations >= r.after);
+            if let Some(relaxation) = relax {
+                let omega = relaxation.factor;
+                for ((next, &x), &g) in self
+                    .s_next
+                    .iter_mut()
+                    .zip(&self.s_iterate)
+                    .zip(self.phase.unknowns())
+                {
+                    *next = x + omega * (g - x);
+                }
+                self.s_plain.copy_from_slice(self.phase.unknowns());
+                potential_to_beat = Some((self.total_potential(), true));
+                if let Some(anderson) = &mut self.anderson {
+                    anderson.reset();
+                }
+                self.timings.over_relaxed_steps += 1;
+            } else if let Some(anderson) = &mut self.anderson {
                 let restarts = anderson.restarts;
                 let accelerated =
                     anderson.step(&self.s_iterate, self.phase.unknowns(), &mut self.s_next);
@@ -706,18 +801,30 @@ impl Staggered {
                 if accelerated {
                     self.timings.anderson_steps += 1;
                     self.s_plain.copy_from_slice(self.phase.unknowns());
-                    potential_to_beat = Some(self.total_potential());
+                    potential_to_beat = Some((self.total_potential(), false));
                 }
+            } else if over_relaxation.is_some() {
+                self.s_next.copy_from_slice(self.phase.unknowns());
+            }
+            if relax.is_some() || self.anderson.is_some() {
                 // An extrapolated iterate may leave the bounds: project it back.
                 let upper = (!self.committed_phase.is_empty()).then_some(&self.committed_phase[..]);
                 self.phase.project(&mut self.s_next, upper);
-                self.s_iterate.copy_from_slice(&self.s_next);
                 self.phase.set_unknowns(&self.s_next, &mut self.state.s);
+            }
+            if self.anderson.is_some() || over_relaxation.is_some() {
+                self.s_iterate.copy_from_slice(&self.s_next);
             }
             self.s_previous.copy_from_slice(&self.state.s);
         }
         self.check_finite()?;
         Ok(outcome)
+    }
+
+    /// How the change of the last [`Staggered::minimise`] has been growing, up to its last
+    /// iteration.
+    pub fn growth(&self) -> Growth {
+        self.growth
     }
 
     /// Fails when the state's energies are not finite: the half-steps check their solutions,
