@@ -221,6 +221,8 @@ const FAST_RAMP: [&str; 3] = [
 struct RampCounts {
     load_steps: usize,
     iterations: usize,
+    /// Iterations of the steps that held.
+    holding_iterations: usize,
     factorisations: usize,
     /// Floes that broke below the ramp's max.
     broken: usize,
@@ -251,6 +253,12 @@ fn ramps_agree(
             let c = &mut counts[k];
             c.load_steps += report.steps.len();
             c.iterations += report.steps.iter().map(|s| s.iterations).sum::<usize>();
+            c.holding_iterations += report
+                .steps
+                .iter()
+                .filter(|s| !s.fractured)
+                .map(|s| s.iterations)
+                .sum::<usize>();
             c.factorisations += report.timings.elasticity_factorizations;
             c.broken += usize::from(report.critical_load.is_some());
             c.early_verdicts += usize::from(
@@ -321,7 +329,27 @@ fn accelerated_breaking_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) {
             && accelerated.factorisations < plain.factorisations,
         "accelerated {accelerated:?}, plain {plain:?}"
     );
+    // The same loads, and the steps that hold run exactly as the plain ones.
     assert_eq!(accelerated.load_steps, plain.load_steps);
+    assert_eq!(accelerated.holding_iterations, plain.holding_iterations);
+}
+
+#[test]
+fn the_accelerated_breaking_step_runs_as_plain_with_irreversibility() {
+    let c = small_floe(&[
+        "thickness.kind=dfn",
+        "thickness.seed=1",
+        "solver.irreversibility=history",
+    ]);
+    let mut accelerated = c.clone();
+    accelerated.loading.breaking = Breaking::Accelerated;
+    let (reference, _, _) = run(&c);
+    let (report, _, _) = run(&accelerated);
+    let iterations = |r: &RunReport| r.steps.iter().map(|s| s.iterations).collect::<Vec<_>>();
+    assert_eq!(iterations(&report), iterations(&reference));
+    assert!(reference.critical_load.is_some(), "it breaks");
+    assert_eq!(report.critical_load, reference.critical_load);
+    assert_eq!(report.timings.over_relaxed_steps, 0);
 }
 
 #[test]
