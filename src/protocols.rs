@@ -5,6 +5,7 @@
 //! by the load factor), and the weights of the force they report as the step's `reaction`
 //! ([`crate::post::elastic_force`]). Nothing here knows the configuration.
 
+use crate::material::Split;
 use crate::post;
 use crate::problem::Problem;
 use crate::solver::{
@@ -64,8 +65,8 @@ pub enum Breaking {
     /// Once the step runs away (max|Δs| growing for [`RELAXATION_AFTER`] iterations),
     /// over-relaxed iterates ([`RELAXATION_FACTOR`]); and the floe counts as broken as soon
     /// as it is running away with min s below the test's s* ([`TractionFracture::runaway`]).
-    /// Only with early stopping, the paper's test and `irreversibility = none`; otherwise it
-    /// runs as [`Breaking::Plain`].
+    /// Only with early stopping, the paper's test, `irreversibility = none` and no
+    /// tension–compression split; otherwise it runs as [`Breaking::Plain`].
     Accelerated,
 }
 
@@ -160,7 +161,9 @@ impl TractionFracture {
     /// staggered map contracts, so its changes shrink; growing ones mean the iterate is
     /// leaving every basin of an intact state, and with s* reached the crack has formed: the
     /// plain iteration goes on to max |u| > 1 m. On every holding step of 200 random floes
-    /// (40 × 40) and of the paper mesh's floes measured, the change never grew once.
+    /// (40 × 40) and of the paper mesh's floes measured, the change never grew once. Not so
+    /// with a tension–compression split, where a crack may run and stop within a holding
+    /// step: [`Breaking::Accelerated`] is not used there.
     pub fn runaway(&self, solver: &Staggered) -> bool {
         let growth = solver.growth();
         let min_phase = solver.phase_range().0;
@@ -408,11 +411,14 @@ fn load_step_measured(
     solver.set_load_factor(load);
     let test = options.fracture;
     let early = options.early_stop;
-    // The accelerated breaking step only where the verdict is all that is used.
+    // The accelerated breaking step only where the verdict is all that is used, and where
+    // its early verdict was measured right (with a split, cracks that run and then stop in
+    // a holding step are common).
     let accelerated = options.breaking == Breaking::Accelerated
         && early
         && test.fragments.is_none()
-        && solver.options().irreversibility == Irreversibility::None;
+        && solver.options().irreversibility == Irreversibility::None
+        && solver.material().split == Split::None;
     let relaxation = accelerated.then_some(OverRelaxation {
         factor: RELAXATION_FACTOR,
         after: RELAXATION_AFTER,

@@ -335,21 +335,21 @@ fn accelerated_breaking_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) {
 }
 
 #[test]
-fn the_accelerated_breaking_step_runs_as_plain_with_irreversibility() {
-    let c = small_floe(&[
-        "thickness.kind=dfn",
-        "thickness.seed=1",
-        "solver.irreversibility=history",
-    ]);
-    let mut accelerated = c.clone();
-    accelerated.loading.breaking = Breaking::Accelerated;
-    let (reference, _, _) = run(&c);
-    let (report, _, _) = run(&accelerated);
-    let iterations = |r: &RunReport| r.steps.iter().map(|s| s.iterations).collect::<Vec<_>>();
-    assert_eq!(iterations(&report), iterations(&reference));
-    assert!(reference.critical_load.is_some(), "it breaks");
-    assert_eq!(report.critical_load, reference.critical_load);
-    assert_eq!(report.timings.over_relaxed_steps, 0);
+fn the_accelerated_breaking_step_runs_as_plain_with_irreversibility_or_a_split() {
+    // With the spectral split, seed 1's crack runs and stops at 35 kN/m, and the floe holds
+    // to 45 kN/m; the early verdict, were it used, would call it broken at 35.
+    for extra in ["solver.irreversibility=history", "material.split=spectral"] {
+        let c = small_floe(&["thickness.kind=dfn", "thickness.seed=1", extra]);
+        let mut accelerated = c.clone();
+        accelerated.loading.breaking = Breaking::Accelerated;
+        let (reference, _, _) = run(&c);
+        let (report, _, _) = run(&accelerated);
+        let iterations = |r: &RunReport| r.steps.iter().map(|s| s.iterations).collect::<Vec<_>>();
+        assert_eq!(iterations(&report), iterations(&reference), "{extra}");
+        assert!(reference.critical_load.is_some(), "{extra}: it breaks");
+        assert_eq!(report.critical_load, reference.critical_load, "{extra}");
+        assert_eq!(report.timings.over_relaxed_steps, 0, "{extra}");
+    }
 }
 
 #[test]
