@@ -502,12 +502,13 @@ pub struct SettleOptions {
     pub criteria: StopCriteria,
     /// At most this many displacement steps.
     pub max_steps: usize,
-    /// When the floe has separated: min s and the residual reaction (as for displacement
-    /// loading) ...
+    /// When the floe has separated, without `pieces`: min s and the residual reaction (as
+    /// for displacement loading).
     pub test: DisplacementFracture,
-    /// ... or, when given, the phase field makes at least two pieces
-    /// ([`post::fragments::fragment_count`]; the reaction test alone cannot see a piece
-    /// that was carrying little of the measured force).
+    /// When given, the floe has separated when the phase field makes at least two pieces
+    /// ([`post::fragments::fragment_count`]) instead: the reaction test cannot see a piece
+    /// that carried little of the measured force, and calls a floe separated while a
+    /// ligament still joins its parts.
     pub pieces: Option<post::fragments::FragmentOptions>,
     /// The settle gives up once the loaded dofs would move more than this many times as far
     /// as the held state's displacement scaled to the critical load (the floe has not
@@ -626,17 +627,22 @@ pub fn settle(
         }
         let has_separated = |solver: &Staggered| {
             let (min_phase, _) = solver.phase_range();
-            (min_phase < options.test.min_phase
-                && post::elastic_force(solver.discretisation(), solver.state(), probe).abs()
-                    < options.test.residual_fraction * (m * intact).abs())
-                || options.pieces.as_ref().is_some_and(|pieces| {
+            match &options.pieces {
+                Some(pieces) => {
                     min_phase < pieces.phase_threshold
                         && post::fragments::fragment_count(
                             solver.mesh(),
                             solver.phase_field(),
                             pieces,
                         ) >= 2
-                })
+                }
+                None => {
+                    min_phase < options.test.min_phase
+                        && post::elastic_force(solver.discretisation(), solver.state(), probe)
+                            .abs()
+                            < options.test.residual_fraction * (m * intact).abs()
+                }
+            }
         };
         // The total potential after each iteration, for the plateau test.
         let mut potentials: Vec<f64> = Vec::new();
