@@ -638,8 +638,7 @@ pub fn settle(
                 }
                 None => {
                     min_phase < options.test.min_phase
-                        && post::elastic_force(solver.discretisation(), solver.state(), probe)
-                            .abs()
+                        && post::elastic_force(solver.discretisation(), solver.state(), probe).abs()
                             < options.test.residual_fraction * (m * intact).abs()
                 }
             }
