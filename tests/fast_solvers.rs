@@ -10,9 +10,12 @@ use floecrack::experiment::{Floe, RunReport, paper_problem};
 use floecrack::protocols::{self, RampOptions};
 use floecrack::solver::{SolverOptions, Staggered};
 
-/// A 200 m floe on 40 × 40 cells of 5 m (the paper's resolution), with `overrides`.
+/// A 200 m floe on 40 × 40 cells of 5 m (the paper's resolution), with `overrides`; its
+/// crack is not settled (these tests compare critical loads and ramp states, which the
+/// settled crack after the ramp does not change).
 fn small_floe(overrides: &[&str]) -> Config {
     let mut all = vec![
+        "fracture.settle=false",
         "floe.width=200",
         "floe.height=200",
         "mesh.nx=40",
