@@ -8,7 +8,7 @@ use std::process::{Output, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{command, copy_dir, floecrack, run_tiny_ensemble};
+use common::{command, copy_dir, floecrack, run_tiny_ensemble, tiny_ensemble_output};
 
 /// A tiny floe: 8 × 8 cells, one load step unless a test says otherwise.
 const TINY: [&str; 4] = ["--set", "mesh.nx=8", "--set", "mesh.ny=8"];
@@ -331,24 +331,7 @@ fn damaged_ensemble_folders_are_bad_input() {
         std::fs::write(d.join("floes/000001.json"), b"\xff\xfe").unwrap()
     });
     assert_input_error(&merge(&binary), &["000001.json", "not a floe record"]);
-    let resume = floecrack([
-        "ensemble",
-        "--seed",
-        "1",
-        "--samples",
-        "3",
-        "--jobs",
-        "1",
-        "--quiet",
-        "--out",
-        binary.to_str().unwrap(),
-        "--set",
-        "mesh.nx=6",
-        "--set",
-        "mesh.ny=6",
-        "--set",
-        "loading.step=20000",
-    ]);
+    let resume = tiny_ensemble_output(&binary);
     assert_input_error(&resume, &["000001.json"]);
     let missing = damaged("missing", &|d| {
         std::fs::remove_dir_all(d.join("floes")).unwrap()

@@ -73,7 +73,14 @@ pub fn copy_dir(from: &Path, to: &Path) {
 
 /// Runs a tiny ensemble (three floes on 6 × 6 cells, seed 1) into `out`.
 pub fn run_tiny_ensemble(out: &Path) {
-    let o = floecrack([
+    let o = tiny_ensemble_output(out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// Runs (or continues) the tiny ensemble of [`run_tiny_ensemble`] into `out`, whatever the
+/// outcome.
+pub fn tiny_ensemble_output(out: &Path) -> Output {
+    floecrack([
         "ensemble",
         "--seed",
         "1",
@@ -90,6 +97,5 @@ pub fn run_tiny_ensemble(out: &Path) {
         "mesh.ny=6",
         "--set",
         "loading.step=20000",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    ])
 }
