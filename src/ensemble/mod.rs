@@ -172,19 +172,35 @@ pub fn ensemble_config(path: Option<&Path>, overrides: &[String]) -> Result<Conf
 
 /// The `--set` defaults an ensemble puts before the caller's configuration, for the keys
 /// `given(section, key)` says the caller does not set: the random network
-/// (`thickness.kind = "dfn"`), and no settled cracks (`fracture.settle = false`: an
-/// ensemble records critical loads, which settling leaves unchanged, at three to six times
-/// a random floe's ramp; set it to record the pieces of settled cracks).
+/// (`thickness.kind = "dfn"`); no settled cracks (`fracture.settle = false`: an ensemble
+/// records critical loads, which settling leaves unchanged, at three to six times a random
+/// floe's ramp; set it to record the pieces of settled cracks); and the fast ramp with the
+/// accelerated breaking step ([`ENSEMBLE_FAST_RAMP`]), which find the paper ramp's critical
+/// loads (tests/fast_solvers.rs) in about 0.4 of its time. The accelerated breaking step
+/// needs early stopping, so a caller who sets `solver.early_stop` keeps the plain one.
 pub fn ensemble_defaults(given: impl Fn(&str, &str) -> bool) -> Vec<String> {
-    [
+    let mut defaults = vec![
         ("thickness", "kind", "dfn"),
         ("fracture", "settle", "false"),
-    ]
-    .into_iter()
-    .filter(|(section, key, _)| !given(section, key))
-    .map(|(section, key, value)| format!("{section}.{key}={value}"))
-    .collect()
+    ];
+    defaults.extend(ENSEMBLE_FAST_RAMP);
+    defaults
+        .into_iter()
+        .filter(|(section, key, _)| !given(section, key))
+        .filter(|(_, key, _)| *key != "breaking" || !given("solver", "early_stop"))
+        .map(|(section, key, value)| format!("{section}.{key}={value}"))
+        .collect()
 }
+
+/// The ramp an ensemble's floes run unless the caller sets these keys: the adaptive search,
+/// ϵ = 1e-4 for the ramp's steps with the rate-aware stop, and the accelerated breaking step
+/// (docs/MODEL.md, Critical stress; README, Performance).
+pub const ENSEMBLE_FAST_RAMP: [(&str, &str, &str); 4] = [
+    ("loading", "search", "adaptive"),
+    ("loading", "tolerance", "1e-4"),
+    ("loading", "rate_aware", "true"),
+    ("loading", "breaking", "accelerated"),
+];
 
 /// The most floes one ensemble holds: its to-do list and its results table are kept in
 /// memory (a few hundred bytes per floe), and ten million floes of the paper's mesh are
@@ -524,6 +540,32 @@ pub fn run(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_ensemble_runs_the_fast_ramp_unless_told_otherwise() {
+        use crate::protocols::{Breaking, Search};
+        let set = |o: &[&str]| {
+            let o: Vec<String> = o.iter().map(|s| s.to_string()).collect();
+            ensemble_config(None, &o).unwrap()
+        };
+        let c = set(&[]);
+        assert_eq!(c.thickness.kind, crate::config::ThicknessKind::Dfn);
+        assert!(!c.fracture.settle);
+        assert_eq!(c.loading.search, Search::Adaptive);
+        assert_eq!(c.loading.tolerance, Some(1e-4));
+        assert!(c.loading.rate_aware);
+        assert_eq!(c.loading.breaking, Breaking::Accelerated);
+        // The caller's keys win, and without early stopping the breaking step stays plain
+        // (the accelerated one would be refused).
+        let c = set(&["loading.search=ramp", "solver.early_stop=false"]);
+        assert_eq!(c.loading.search, Search::Ramp);
+        assert_eq!(c.loading.breaking, Breaking::Plain);
+        assert!(!c.solver.early_stop);
+        assert_eq!(
+            set(&["loading.tolerance=1e-6"]).loading.tolerance,
+            Some(1e-6)
+        );
+    }
 
     #[test]
     fn shards_partition_the_samples() {
