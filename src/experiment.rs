@@ -5,6 +5,7 @@
 
 use crate::config::{Config, FloeShape, LoadKind, LoadingKind, MeshKind, RightEdge, ThicknessKind};
 use crate::fem::Elements;
+use crate::fem::dofs::SystemCache;
 use crate::material::{FractureModel, Material};
 use crate::mesh::Mesh;
 use crate::mesh::{MeshOptions, RefinementZone};
@@ -23,6 +24,8 @@ use crate::solver::{SolverError, SolverOptions, Staggered, StopCriteria, Timings
 use crate::thickness::{Network, Segment, Thickness, ThicknessField};
 use serde::Serialize;
 use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering as AtomicOrdering};
+use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Instant;
 
 pub use crate::protocols::StepRecord;
@@ -349,6 +352,66 @@ impl FloeData {
     }
 }
 
+/// What the floes of an ensemble on one mesh share (README, Performance): the structured
+/// mesh itself, and the patterns, symbolic factors and position tables of its two systems
+/// (those depend on the mesh and the held dofs alone; the thickness, and with it every
+/// matrix value, is each floe's own). Built by the first floe that needs each part and
+/// shared read-only by the others and their threads; cloning shares it. A floe whose mesh
+/// or held dofs differ builds its own parts (and leaves them for the next such floe).
+#[derive(Clone, Default)]
+pub struct SharedSetup {
+    systems: SystemCache,
+    mesh: Arc<Mutex<Option<(StructuredKey, Mesh)>>>,
+    mesh_hits: Arc<AtomicUsize>,
+}
+
+/// The structured mesh's parameters: width and height (their bits), nx, ny, diagonal.
+type StructuredKey = (u64, u64, usize, usize, crate::mesh::Diagonal);
+
+impl SharedSetup {
+    /// The parts of the linear systems kept for the next floe.
+    pub fn systems(&self) -> &SystemCache {
+        &self.systems
+    }
+
+    /// How many floes took the structured mesh from here instead of building it.
+    pub fn mesh_hits(&self) -> usize {
+        self.mesh_hits.load(AtomicOrdering::Relaxed)
+    }
+
+    /// The structured mesh of `config`: the one kept here when its parameters are the same,
+    /// else a new one (then kept).
+    fn structured_mesh(&self, config: &Config) -> Mesh {
+        let m = &config.mesh;
+        let key = (
+            config.floe.width.to_bits(),
+            config.floe.height.to_bits(),
+            m.nx,
+            m.ny,
+            m.diagonal,
+        );
+        // The slot holds a finished mesh or nothing, consistent after any panic.
+        let mut slot = self.mesh.lock().unwrap_or_else(PoisonError::into_inner);
+        match slot.as_ref() {
+            Some((k, mesh)) if *k == key => {
+                self.mesh_hits.fetch_add(1, AtomicOrdering::Relaxed);
+                mesh.clone()
+            }
+            _ => {
+                let mesh = Mesh::rectangle(
+                    config.floe.width,
+                    config.floe.height,
+                    m.nx,
+                    m.ny,
+                    m.diagonal,
+                );
+                *slot = Some((key, mesh.clone()));
+                mesh
+            }
+        }
+    }
+}
+
 /// The problem of a validated, resolved configuration (see [`paper_problem_with`]).
 pub fn paper_problem(config: &Config) -> Result<PaperProblem, ProblemError> {
     paper_problem_with(config, FloeData::default())
@@ -360,6 +423,15 @@ pub fn paper_problem(config: &Config) -> Result<PaperProblem, ProblemError> {
 /// traction ramp's load is the unit traction 1 N/m along −x, so the load factor is L in N/m.
 /// With `[[loads]]`: those loads, at load factor 1, and the support of `boundary.support`.
 pub fn paper_problem_with(config: &Config, data: FloeData) -> Result<PaperProblem, ProblemError> {
+    paper_problem_shared(config, data, None)
+}
+
+/// As [`paper_problem_with`], taking a structured mesh from `shared` when it holds it.
+fn paper_problem_shared(
+    config: &Config,
+    data: FloeData,
+    shared: Option<&SharedSetup>,
+) -> Result<PaperProblem, ProblemError> {
     let in_memory_mesh = config.mesh.kind == MeshKind::Gmsh && config.mesh.file.is_none();
     if data.mesh.is_some() != in_memory_mesh {
         return Err(ProblemError::Mismatch(
@@ -384,9 +456,12 @@ pub fn paper_problem_with(config: &Config, data: FloeData) -> Result<PaperProble
         }
         _ => thickness_field(config),
     };
-    let mesh = match data.mesh {
-        Some(mesh) => mesh,
-        None => floe_mesh(config, &field.segments)?,
+    let mesh = match (data.mesh, shared) {
+        (Some(mesh), _) => mesh,
+        (None, Some(shared)) if config.mesh.kind == MeshKind::Structured => {
+            shared.structured_mesh(config)
+        }
+        (None, _) => floe_mesh(config, &field.segments)?,
     };
     let field = if config.mesh.kind == MeshKind::Gmsh && config.thickness.kind == ThicknessKind::Dfn
     {
@@ -583,13 +658,24 @@ impl Floe {
     /// files the configuration would name (see [`FloeData`]; the configuration is checked
     /// against it by [`Config::from_source_with`]).
     pub fn with_data(config: &Config, data: FloeData) -> Result<Floe, SolverError> {
+        Floe::with_shared(config, data, &SharedSetup::default())
+    }
+
+    /// Like [`Floe::with_data`], taking what depends on the mesh alone from `shared` when
+    /// an earlier floe on the same mesh left it there (an ensemble's floes; see
+    /// [`SharedSetup`]). The run is the same as without it, number for number.
+    pub fn with_shared(
+        config: &Config,
+        data: FloeData,
+        shared: &SharedSetup,
+    ) -> Result<Floe, SolverError> {
         let mesh_in_memory = data.mesh.is_some();
         let thickness_in_memory = data.nodal_thickness.is_some();
         let PaperProblem {
             problem,
             probe,
             field: thickness,
-        } = paper_problem_with(config, data)?;
+        } = paper_problem_shared(config, data, Some(shared))?;
         let options = SolverOptions {
             elasticity: config.solver.elasticity_solver,
             phase: config.solver.phase_solver,
@@ -597,7 +683,7 @@ impl Floe {
             anderson_depth: config.solver.anderson_depth,
             irreversibility: config.solver.irreversibility,
         };
-        let solver = Staggered::new(problem, options)?;
+        let solver = Staggered::with_cache(problem, options, shared.systems())?;
         let mut setup_warnings = config.warnings();
         let material = solver.material();
         let l = material.length_scale;

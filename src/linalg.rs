@@ -11,6 +11,7 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
+use std::sync::{Arc, OnceLock};
 
 /// A failure of the sparse factorisation.
 #[derive(Debug, thiserror::Error)]
@@ -27,10 +28,53 @@ pub enum LinalgError {
     Symbolic(&'static str, String),
 }
 
-/// The parts of a sparse Cholesky factorisation that are reused from one numeric
+/// The sparsity pattern of a system (lower triangle, compressed columns) with its
+/// fill-reducing ordering and symbolic Cholesky factor, made the first time any system of
+/// this pattern is factorised. It depends on the mesh and the held dofs only, so systems of
+/// one pattern (the floes of an ensemble on one mesh) share it read-only across threads
+/// ([`SpdSystem::sharing`]).
+pub struct Pattern {
+    name: &'static str,
+    n: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    symbolic: OnceLock<Result<SymbolicCholesky<usize>, String>>,
+}
+
+impl Pattern {
+    /// The ordering and symbolic factor, computed on the first call (by whichever thread
+    /// gets there first; the others wait for it).
+    fn symbolic(&self) -> Result<&SymbolicCholesky<usize>, LinalgError> {
+        self.symbolic
+            .get_or_init(|| {
+                let pattern = SymbolicSparseColMatRef::new_checked(
+                    self.n,
+                    self.n,
+                    &self.col_ptr,
+                    None,
+                    &self.row_idx,
+                );
+                factorize_symbolic_cholesky(
+                    pattern,
+                    Side::Lower,
+                    SymmetricOrdering::Amd,
+                    CholeskySymbolicParams::default(),
+                )
+                .map_err(|e| format!("{e:?}"))
+            })
+            .as_ref()
+            .map_err(|e| LinalgError::Symbolic(self.name, e.clone()))
+    }
+
+    /// Whether the symbolic factor has been computed.
+    pub fn has_symbolic(&self) -> bool {
+        self.symbolic.get().is_some_and(|r| r.is_ok())
+    }
+}
+
+/// The numeric buffers of a system's Cholesky factorisation, reused from one numeric
 /// factorisation to the next.
 struct Cholesky {
-    symbolic: SymbolicCholesky<usize>,
     factor: Vec<f64>,
     workspace: MemBuffer,
 }
@@ -38,13 +82,10 @@ struct Cholesky {
 /// A symmetric matrix stored by its lower triangle in compressed columns, with a reusable
 /// sparse Cholesky factorisation.
 pub struct SpdSystem {
-    name: &'static str,
-    n: usize,
-    col_ptr: Vec<usize>,
-    row_idx: Vec<usize>,
+    pattern: Arc<Pattern>,
     values: Vec<f64>,
-    /// The ordering, symbolic factor and numeric buffers, made on the first factorisation
-    /// (a system solved only iteratively never pays for them).
+    /// The numeric buffers, made on the first factorisation (a system solved only
+    /// iteratively never pays for them or for the symbolic factor).
     cholesky: Option<Cholesky>,
     /// Whether `factor` holds the factorisation of some earlier values (not necessarily the
     /// current ones: a lagged factor still makes a good preconditioner).
@@ -84,44 +125,54 @@ impl SpdSystem {
             col_ptr.push(row_idx.len());
         }
         drop(columns);
-        Ok(SpdSystem {
+        Ok(SpdSystem::with_pattern(Arc::new(Pattern {
             name,
             n,
-            values: vec![0.0; row_idx.len()],
             col_ptr,
             row_idx,
-            cholesky: None,
-            has_factor: false,
-        })
+            symbolic: OnceLock::new(),
+        })))
     }
 
-    /// Computes the fill-reducing ordering and the symbolic factor, and allocates the
-    /// numeric buffers, unless done before.
+    /// A zero matrix of `pattern`.
+    fn with_pattern(pattern: Arc<Pattern>) -> SpdSystem {
+        SpdSystem {
+            values: vec![0.0; pattern.row_idx.len()],
+            pattern,
+            cholesky: None,
+            has_factor: false,
+        }
+    }
+
+    /// A zero matrix of this system's pattern, sharing it and its symbolic factor (computed
+    /// at most once for all of them); values and numeric factor are its own.
+    pub fn sharing(&self) -> SpdSystem {
+        SpdSystem::sharing_pattern(&self.pattern)
+    }
+
+    /// A zero matrix of `pattern`, sharing it and its symbolic factor.
+    pub fn sharing_pattern(pattern: &Arc<Pattern>) -> SpdSystem {
+        SpdSystem::with_pattern(Arc::clone(pattern))
+    }
+
+    /// The pattern, shared by the systems made with [`SpdSystem::sharing`].
+    pub fn pattern(&self) -> &Arc<Pattern> {
+        &self.pattern
+    }
+
+    /// Computes the fill-reducing ordering and the symbolic factor (unless this pattern's
+    /// are known), and allocates the numeric buffers, unless done before.
     pub fn prepare_factorization(&mut self) -> Result<(), LinalgError> {
         if self.cholesky.is_some() {
             return Ok(());
         }
-        let pattern = SymbolicSparseColMatRef::new_checked(
-            self.n,
-            self.n,
-            &self.col_ptr,
-            None,
-            &self.row_idx,
-        );
-        let symbolic = factorize_symbolic_cholesky(
-            pattern,
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            CholeskySymbolicParams::default(),
-        )
-        .map_err(|e| LinalgError::Symbolic(self.name, format!("{e:?}")))?;
+        let symbolic = self.pattern.symbolic()?;
         let factor = vec![0.0; symbolic.len_val()];
         let req = StackReq::any_of(&[
             symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
         ]);
         self.cholesky = Some(Cholesky {
-            symbolic,
             factor,
             workspace: MemBuffer::new(req),
         });
@@ -130,12 +181,12 @@ impl SpdSystem {
 
     /// Number of unknowns.
     pub fn size(&self) -> usize {
-        self.n
+        self.pattern.n
     }
 
     /// Stored entries of the lower triangle.
     pub fn nnz(&self) -> usize {
-        self.row_idx.len()
+        self.pattern.row_idx.len()
     }
 
     /// Entries of the Cholesky factor (0 before the first factorisation).
@@ -146,8 +197,8 @@ impl SpdSystem {
     /// The position of entry (row, col) in [`SpdSystem::values_mut`], for either triangle.
     pub fn position(&self, row: usize, col: usize) -> Option<usize> {
         let (r, c) = if row >= col { (row, col) } else { (col, row) };
-        let start = self.col_ptr[c];
-        let rows = &self.row_idx[start..self.col_ptr[c + 1]];
+        let start = self.pattern.col_ptr[c];
+        let rows = &self.pattern.row_idx[start..self.pattern.col_ptr[c + 1]];
         rows.binary_search(&r).ok().map(|k| start + k)
     }
 
@@ -159,7 +210,7 @@ impl SpdSystem {
     /// Computes the numeric Cholesky factor of the current values.
     pub fn factorize(&mut self) -> Result<(), LinalgError> {
         if !self.values.iter().all(|v| v.is_finite()) {
-            return Err(LinalgError::NotFinite(self.name));
+            return Err(LinalgError::NotFinite(self.pattern.name));
         }
         self.prepare_factorization()?;
         let Some(cholesky) = self.cholesky.as_mut() else {
@@ -167,17 +218,17 @@ impl SpdSystem {
         };
         let matrix = SparseColMatRef::new(
             SymbolicSparseColMatRef::new_checked(
-                self.n,
-                self.n,
-                &self.col_ptr,
+                self.pattern.n,
+                self.pattern.n,
+                &self.pattern.col_ptr,
                 None,
-                &self.row_idx,
+                &self.pattern.row_idx,
             ),
             &self.values,
         );
         let stack = MemStack::new(&mut cholesky.workspace);
-        cholesky
-            .symbolic
+        self.pattern
+            .symbolic()?
             .factorize_numeric_llt(
                 &mut cholesky.factor,
                 matrix,
@@ -187,7 +238,7 @@ impl SpdSystem {
                 stack,
                 Default::default(),
             )
-            .map_err(|_| LinalgError::NotPositiveDefinite(self.name))?;
+            .map_err(|_| LinalgError::NotPositiveDefinite(self.pattern.name))?;
         self.has_factor = true;
         Ok(())
     }
@@ -204,7 +255,10 @@ impl SpdSystem {
             (Some(c), true) => c,
             _ => panic!("solve before any factorisation"),
         };
-        let llt = LltRef::new(&cholesky.symbolic, &cholesky.factor);
+        let Some(Ok(symbolic)) = self.pattern.symbolic.get() else {
+            unreachable!("a factorisation made the symbolic factor");
+        };
+        let llt = LltRef::new(symbolic, &cholesky.factor);
         let stack = MemStack::new(&mut cholesky.workspace);
         let n = rhs.len();
         llt.solve_in_place_with_conj(
@@ -218,7 +272,7 @@ impl SpdSystem {
     /// The diagonal of A (the first stored entry of each column of the lower triangle).
     pub fn diagonal(&self, out: &mut [f64]) {
         for (c, d) in out.iter_mut().enumerate() {
-            *d = self.values[self.col_ptr[c]];
+            *d = self.values[self.pattern.col_ptr[c]];
         }
     }
 
@@ -226,9 +280,9 @@ impl SpdSystem {
     /// x > 0, max_i y_i / x_i bounds the largest eigenvalue of A (Gershgorin, scaled).
     pub fn multiply_abs(&self, x: &[f64], y: &mut [f64]) {
         y.iter_mut().for_each(|v| *v = 0.0);
-        for c in 0..self.n {
-            for k in self.col_ptr[c]..self.col_ptr[c + 1] {
-                let r = self.row_idx[k];
+        for c in 0..self.pattern.n {
+            for k in self.pattern.col_ptr[c]..self.pattern.col_ptr[c + 1] {
+                let r = self.pattern.row_idx[k];
                 let v = self.values[k].abs();
                 y[r] += v * x[c];
                 if r != c {
@@ -241,9 +295,9 @@ impl SpdSystem {
     /// y = A x, from the stored lower triangle.
     pub fn multiply(&self, x: &[f64], y: &mut [f64]) {
         y.iter_mut().for_each(|v| *v = 0.0);
-        for c in 0..self.n {
-            for k in self.col_ptr[c]..self.col_ptr[c + 1] {
-                let r = self.row_idx[k];
+        for c in 0..self.pattern.n {
+            for k in self.pattern.col_ptr[c]..self.pattern.col_ptr[c + 1] {
+                let r = self.pattern.row_idx[k];
                 let v = self.values[k];
                 y[r] += v * x[c];
                 if r != c {

@@ -291,11 +291,14 @@ pub fn traction_ramp(
                 let fractured = record.fractured;
                 steps.push(record);
                 if fractured {
-                    // Back to the paper's grid from the last load that held.
+                    // Back to the paper's grid from the last load that held (unless this
+                    // is the load after it: then the run ends in this breaking step).
                     broke = next;
                     careful = true;
                     next = held_index.map_or(0, |h| h + 1);
-                    solver.restore(&saved);
+                    if next < broke {
+                        solver.restore(&saved);
+                    }
                 } else {
                     held_index = Some(next);
                     solver.commit();
@@ -325,6 +328,14 @@ pub fn traction_ramp(
             }
             if broke < count {
                 critical_load = Some(load_of(broke));
+                finish_at_critical_load(
+                    solver,
+                    probe,
+                    options,
+                    load_of(broke),
+                    &mut steps,
+                    &mut on_step,
+                )?;
                 if let Some(h) = held_index {
                     held = Some((load_of(h), saved));
                 }
@@ -373,6 +384,14 @@ pub fn traction_ramp(
             }
             if broke < count {
                 critical_load = Some(load_of(broke));
+                finish_at_critical_load(
+                    solver,
+                    probe,
+                    options,
+                    load_of(broke),
+                    &mut steps,
+                    &mut on_step,
+                )?;
                 if let Some(h) = held_index {
                     held = Some((load_of(h), saved));
                 }
@@ -384,6 +403,31 @@ pub fn traction_ramp(
         critical_load,
         held,
     })
+}
+
+/// Ends a search that has found the critical load as the paper's ramp ends, in the breaking
+/// step from the last load that held: when the last probe run was not that step (the climb
+/// back after an overshoot, or a bisection, ended on the load below), the solver holds the
+/// state of the load below and the step at `critical` is run again from it, so that the
+/// final fields and fragments are those of the critical load's breaking step.
+fn finish_at_critical_load(
+    solver: &mut Staggered,
+    probe: &[f64],
+    options: &RampOptions,
+    critical: f64,
+    steps: &mut Vec<StepRecord>,
+    on_step: &mut impl FnMut(&StepRecord, &Staggered),
+) -> Result<(), SolverError> {
+    if steps
+        .last()
+        .is_some_and(|s| s.fractured && s.load == Some(critical))
+    {
+        return Ok(());
+    }
+    let record = load_step(solver, probe, options, critical)?;
+    on_step(&record, solver);
+    steps.push(record);
+    Ok(())
 }
 
 /// One step of a ramp at load factor `load`.

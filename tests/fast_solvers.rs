@@ -6,7 +6,7 @@ use floecrack::config::{
     Acceleration, Breaking, Config, ConfigSource, ElasticitySolver, LoadingKind, PhaseSolver,
     Search,
 };
-use floecrack::experiment::{Floe, RunReport, paper_problem};
+use floecrack::experiment::{Floe, FloeData, RunReport, SharedSetup, paper_problem};
 use floecrack::protocols::{self, RampOptions};
 use floecrack::solver::{SolverOptions, Staggered};
 
@@ -403,10 +403,17 @@ fn the_adaptive_search_finds_its_way_back_after_overshooting() {
                 probe_fraction: fraction,
                 ..RampOptions::default()
             };
-            protocols::traction_ramp(&mut solver, &paper.probe, &options, |_, _| {}).unwrap()
+            let outcome =
+                protocols::traction_ramp(&mut solver, &paper.probe, &options, |_, _| {}).unwrap();
+            let min_s = solver
+                .phase_field()
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            (outcome, min_s)
         };
-        let reference = ramp(Search::Ramp, 0.9);
-        let adaptive = ramp(Search::Adaptive, 3.0);
+        let (reference, reference_min_s) = ramp(Search::Ramp, 0.9);
+        let (adaptive, adaptive_min_s) = ramp(Search::Adaptive, 3.0);
         assert_eq!(
             adaptive.critical_load, reference.critical_load,
             "seed {seed}"
@@ -422,9 +429,58 @@ fn the_adaptive_search_finds_its_way_back_after_overshooting() {
             "seed {seed}"
         );
         assert!(held.is_none_or(|l| (critical - l - 5e3).abs() < 1e-9));
+        // Both end in the breaking step at the critical load (the final fields), however
+        // the adaptive search got there.
+        let s_star = RampOptions::default().fracture.min_phase;
+        for (outcome, min_s) in [(&reference, reference_min_s), (&adaptive, adaptive_min_s)] {
+            let last = outcome.steps.last().expect("steps");
+            assert!(last.fractured && last.load == Some(critical), "seed {seed}");
+            assert!(
+                min_s < s_star,
+                "seed {seed}: the final state holds (min s = {min_s})"
+            );
+        }
     }
     assert!(
         overshoots > 0,
         "no probe overshot: the way back was not tested"
     );
+}
+
+/// Floes that share one set-up (an ensemble's: the structured mesh, the systems' patterns,
+/// symbolic factors and position tables) run number for number as each on its own, and a
+/// floe whose held dofs differ builds its own elasticity system.
+#[test]
+fn floes_sharing_a_set_up_run_exactly_as_alone() {
+    let shared = SharedSetup::default();
+    let same = |a: &(RunReport, Vec<f64>, Vec<f64>), b: &(RunReport, Vec<f64>, Vec<f64>)| {
+        assert_eq!(a.0.critical_load, b.0.critical_load);
+        let iterations = |r: &RunReport| r.steps.iter().map(|s| s.iterations).collect::<Vec<_>>();
+        assert_eq!(iterations(&a.0), iterations(&b.0));
+        assert_eq!(a.1, b.1, "phase fields differ");
+        assert_eq!(a.2, b.2, "displacements differ");
+    };
+    let with_shared = |c: &Config| {
+        let mut floe = Floe::with_shared(c, FloeData::default(), &shared).expect("set-up");
+        let report = floe.run(|_, _| {}).expect("run");
+        let s = floe.solver().phase_field().to_vec();
+        (report, s, floe.solver().displacement().to_vec())
+    };
+    for seed in [1, 2] {
+        let c = small_floe(&["thickness.kind=dfn", &format!("thickness.seed={seed}")]);
+        same(&with_shared(&c), &run(&c));
+    }
+    // The second floe took the mesh and both systems from the first.
+    assert_eq!((shared.mesh_hits(), shared.systems().hits()), (1, 2));
+    // The paper's tension holds the left edge's u1 as well: the same mesh and phase-field
+    // system, its own elasticity system; it runs as alone, and the cache now serves both.
+    let tension = small_floe(&[
+        "thickness.kind=dfn",
+        "loading.kind=tension",
+        "loading.displacement=1e-4",
+    ]);
+    same(&with_shared(&tension), &run(&tension));
+    assert_eq!((shared.mesh_hits(), shared.systems().hits()), (2, 3));
+    same(&with_shared(&tension), &run(&tension));
+    assert_eq!((shared.mesh_hits(), shared.systems().hits()), (3, 5));
 }

@@ -15,7 +15,7 @@ pub mod sweep;
 use crate::config::{
     Config, ConfigError, ConfigSource, FractureTest, SegmentConfig, ThicknessKind,
 };
-use crate::experiment::{Floe, RunReport};
+use crate::experiment::{Floe, FloeData, RunReport, SharedSetup};
 use crate::solver::SolverError;
 use results::{FloeResult, MostVerticalResult, SegmentRecord};
 use serde::{Deserialize, Serialize};
@@ -282,11 +282,13 @@ impl Ensemble {
     }
 
     /// Runs floe `sample` (and its variant) to the end of its loading.
-    pub fn run_floe(&self, sample: u64) -> Result<FloeResult, EnsembleError> {
+    /// Floes run with one `shared` setup build what depends on the mesh alone once.
+    pub fn run_floe(&self, sample: u64, shared: &SharedSetup) -> Result<FloeResult, EnsembleError> {
         let started = Instant::now();
         let solver_error = |source| EnsembleError::Solver { sample, source };
         let config = self.floe_config(sample);
-        let mut floe = Floe::new(&config).map_err(solver_error)?;
+        let mut floe =
+            Floe::with_shared(&config, FloeData::default(), shared).map_err(solver_error)?;
         let report = floe.run(|_, _| {}).map_err(solver_error)?;
         let segments: Vec<SegmentRecord> = report
             .thickness
@@ -309,7 +311,8 @@ impl Ensemble {
                 // Only its critical load is recorded, which settling leaves unchanged.
                 only.fracture.settle = false;
                 only.validate()?;
-                let mut floe = Floe::new(&only).map_err(solver_error)?;
+                let mut floe =
+                    Floe::with_shared(&only, FloeData::default(), shared).map_err(solver_error)?;
                 let r = floe.run(|_, _| {}).map_err(solver_error)?;
                 Some(MostVerticalResult {
                     critical_load: r.critical_load,
@@ -456,6 +459,8 @@ pub fn run(
         computed: 0,
     });
     let next = AtomicUsize::new(0);
+    // One mesh, its patterns and symbolic factors for all the floes (and their variants).
+    let setup = SharedSetup::default();
     let workers = jobs.min(to_run.len()).max(1);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(workers)
@@ -472,7 +477,7 @@ pub fn run(
                 break;
             }
             let outcome = ensemble
-                .run_floe(sample)
+                .run_floe(sample, &setup)
                 .and_then(|r| store.record(&r).map(|()| r));
             let Ok(mut s) = shared.lock() else { break };
             match outcome {

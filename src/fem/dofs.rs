@@ -3,7 +3,9 @@
 //! fixed values to the right-hand side. Both fields (u with two dofs per node, s with one) use
 //! this one map, so the scatter "does not depend on the equation" (deal.II step-8).
 
-use crate::linalg::{LinalgError, SpdSystem};
+use crate::linalg::{LinalgError, Pattern, SpdSystem};
+use std::any::Any;
+use std::sync::{Arc, Mutex, PoisonError};
 
 /// Where a dof lives in a system: an unknown's index, or nothing (a fixed value). A packed
 /// `u32` keeps the per-element position tables small; [`Slot::get`] is the only way to read it.
@@ -144,6 +146,29 @@ impl<const K: usize, const P: usize> ElementScatter<K, P> {
         ))
     }
 
+    /// As [`ElementScatter::new`], but when `cache` holds a system of the same name, the same
+    /// held dofs and the same element dofs (an earlier floe on this mesh), its pattern,
+    /// symbolic factor and position table are reused instead of being built again.
+    pub fn new_shared(
+        name: &'static str,
+        dofs: &DofMap,
+        local: Vec<[usize; K]>,
+        cache: &SystemCache,
+    ) -> Result<(SpdSystem, ElementScatter<K, P>), LinalgError> {
+        if let Some(found) = cache.find::<K, P>(name, dofs, &local) {
+            return Ok(found);
+        }
+        let (system, scatter) = ElementScatter::new(name, dofs, local)?;
+        cache.insert(CachedSystem {
+            name,
+            count: dofs.slots.len(),
+            free: dofs.free.clone(),
+            scatter: scatter.clone(),
+            pattern: Arc::clone(system.pattern()),
+        });
+        Ok((system, scatter))
+    }
+
     /// The global dofs of element `t`.
     #[inline]
     pub fn local_dofs(&self, t: usize) -> &[usize; K] {
@@ -236,5 +261,70 @@ mod tests {
         system.factorize().expect("SPD");
         system.solve_in_place(&mut rhs);
         assert!((rhs[0] - 1.5).abs() < 1e-15);
+    }
+}
+
+/// The most systems a [`SystemCache`] keeps (an ensemble needs two: elasticity and phase).
+const CACHED_SYSTEMS: usize = 8;
+
+/// The parts of linear systems that depend only on the mesh and the held dofs (patterns,
+/// symbolic factors, position tables), kept for the next run on the same mesh: an ensemble
+/// builds them once for all its floes, and its threads share them read-only. Cloning the
+/// cache shares it.
+#[derive(Clone, Default)]
+pub struct SystemCache(Arc<Mutex<CacheState>>);
+
+#[derive(Default)]
+struct CacheState {
+    systems: Vec<Arc<dyn Any + Send + Sync>>,
+    hits: usize,
+}
+
+struct CachedSystem<const K: usize, const P: usize> {
+    name: &'static str,
+    count: usize,
+    free: Vec<usize>,
+    scatter: ElementScatter<K, P>,
+    pattern: Arc<Pattern>,
+}
+
+impl SystemCache {
+    /// How many systems were taken from the cache instead of being built.
+    pub fn hits(&self) -> usize {
+        self.lock().hits
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, CacheState> {
+        // The state is a list and a counter, consistent after any panic.
+        self.0.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    fn find<const K: usize, const P: usize>(
+        &self,
+        name: &str,
+        dofs: &DofMap,
+        local: &[[usize; K]],
+    ) -> Option<(SpdSystem, ElementScatter<K, P>)> {
+        let mut state = self.lock();
+        let found = state.systems.iter().find_map(|entry| {
+            let c = entry.downcast_ref::<CachedSystem<K, P>>()?;
+            (c.name == name
+                && c.count == dofs.slots.len()
+                && c.free == dofs.free
+                && c.scatter.local == local)
+                .then(|| (SpdSystem::sharing_pattern(&c.pattern), c.scatter.clone()))
+        });
+        if found.is_some() {
+            state.hits += 1;
+        }
+        found
+    }
+
+    fn insert<const K: usize, const P: usize>(&self, system: CachedSystem<K, P>) {
+        let mut state = self.lock();
+        if state.systems.len() == CACHED_SYSTEMS {
+            state.systems.remove(0);
+        }
+        state.systems.push(Arc::new(system));
     }
 }

@@ -6,7 +6,7 @@
 //! Newton's method, each iteration one such linear solve with the consistent tangent.
 
 use super::{ElasticitySolver, SolverError, Timings};
-use crate::fem::dofs::{DofMap, ElementScatter};
+use crate::fem::dofs::{DofMap, ElementScatter, SystemCache};
 use crate::fem::{Elements, elasticity_dofs, kernels};
 use crate::linalg::{CgWorkspace, Preconditioner, SpdSystem, conjugate_gradient};
 use crate::material::Material;
@@ -109,10 +109,11 @@ impl ElasticityStep {
         fixed: impl IntoIterator<Item = usize>,
         u: &[f64],
         strategy: ElasticitySolver,
+        cache: &SystemCache,
     ) -> Result<ElasticityStep, SolverError> {
         let dofs = DofMap::new(2 * mesh.node_count(), fixed);
         let local = mesh.triangles().iter().map(elasticity_dofs).collect();
-        let (system, scatter) = ElementScatter::new("elasticity", &dofs, local)?;
+        let (system, scatter) = ElementScatter::new_shared("elasticity", &dofs, local, cache)?;
         let n = dofs.unknowns();
         let mut unknowns = vec![0.0; n];
         dofs.gather(u, &mut unknowns);

@@ -17,6 +17,7 @@ pub mod bounded;
 pub mod elasticity;
 pub mod phase;
 
+use crate::fem::dofs::SystemCache;
 use crate::fem::{Discretisation, Elements};
 use crate::linalg::LinalgError;
 use crate::material::Material;
@@ -359,6 +360,17 @@ impl Staggered {
     /// Sets up both half-steps of `problem` (validated first). The state starts intact and at
     /// rest (s = 1, u = 0) with the Dirichlet values in place, and the loads at factor 0.
     pub fn new(problem: Problem, options: SolverOptions) -> Result<Staggered, SolverError> {
+        Staggered::with_cache(problem, options, &SystemCache::default())
+    }
+
+    /// As [`Staggered::new`], with the systems' mesh-only parts (patterns, symbolic factors,
+    /// position tables) taken from `cache` when an earlier run on the same mesh with the same
+    /// held dofs left them there, and left there for the next one.
+    pub fn with_cache(
+        problem: Problem,
+        options: SolverOptions,
+        cache: &SystemCache,
+    ) -> Result<Staggered, SolverError> {
         let discretisation = Discretisation::new(problem)?;
         let problem = &discretisation.problem;
         let mesh = &problem.mesh;
@@ -392,6 +404,7 @@ impl Staggered {
             fixed_dofs.iter().map(|f| f.dof),
             &state.u,
             options.elasticity,
+            cache,
         )?;
         let phase = PhaseStep::new(
             mesh,
@@ -402,6 +415,7 @@ impl Staggered {
             &state.s,
             options.phase,
             options.irreversibility == Irreversibility::Bound,
+            cache,
         )?;
         let mut reference_loads = problem.nodal_loads()?;
         if problem.support == Support::Free {

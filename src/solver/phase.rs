@@ -8,7 +8,7 @@
 
 use super::bounded::{BoxWorkspace, solve_box_qp};
 use super::{PhaseSolver, SolverError, Timings};
-use crate::fem::dofs::{DofMap, ElementScatter};
+use crate::fem::dofs::{DofMap, ElementScatter, SystemCache};
 use crate::fem::{Elements, kernels};
 use crate::linalg::{CgWorkspace, Preconditioner, SpdSystem, conjugate_gradient};
 use crate::material::{FractureModel, Material};
@@ -75,10 +75,11 @@ impl PhaseStep {
         s: &[f64],
         strategy: PhaseSolver,
         bounded: bool,
+        cache: &SystemCache,
     ) -> Result<PhaseStep, SolverError> {
         let dofs = DofMap::new(mesh.node_count(), fixed);
         let local = mesh.triangles().to_vec();
-        let (system, scatter) = ElementScatter::new("phase-field", &dofs, local)?;
+        let (system, scatter) = ElementScatter::new_shared("phase-field", &dofs, local, cache)?;
         let n = dofs.unknowns();
         let mut rhs_base = vec![0.0; n];
         for (t, nodes) in mesh.triangles().iter().enumerate() {
