@@ -242,10 +242,12 @@ pub struct CaseBench {
     pub timings: Timings,
 }
 
-/// The configuration of a case: the paper's setup with the case's overrides, then the
-/// caller's.
+/// The configuration of a case: the paper's setup without the settled crack (a case times
+/// the ramp, which finds the critical load; `fracture.settle=true` among `extra` times both),
+/// with the case's overrides, then the caller's.
 pub fn case_config(case: Case, extra: &[String]) -> Result<Config, ConfigError> {
-    let mut overrides: Vec<String> = case.overrides().iter().map(|s| s.to_string()).collect();
+    let mut overrides = vec!["fracture.settle=false".to_string()];
+    overrides.extend(case.overrides().iter().map(|s| s.to_string()));
     overrides.extend_from_slice(extra);
     Config::from_source(&ConfigSource {
         file: None,
@@ -340,4 +342,22 @@ fn bench_ensemble(config: &Config, samples: u64) -> Result<CaseBench, BenchError
         critical_loads: Vec::new(),
         timings: Timings::default(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cases_time_the_ramp_without_the_settled_crack_unless_told() {
+        for case in Case::ALL.into_iter().chain([Case::DfnRamps]) {
+            assert!(
+                !case_config(case, &[]).unwrap().fracture.settle,
+                "{}",
+                case.name()
+            );
+        }
+        let told = case_config(Case::UniformRamp, &["fracture.settle=true".to_string()]);
+        assert!(told.unwrap().fracture.settle);
+    }
 }

@@ -81,6 +81,16 @@ pub const RELAXATION_AFTER: usize = 2;
 /// which [`Breaking::Accelerated`] counts the floe as broken ([`TractionFracture::runaway`]).
 pub const RUNAWAY_ITERATIONS: usize = 3;
 
+/// How many times its first max|u| the displacement of a breaking step must have grown
+/// before [`Breaking::Accelerated`] counts the floe as broken ([`TractionFracture::runaway`]).
+/// A crack that runs and stops within a holding step leaves the floe with a bounded
+/// compliance: on the paper's mesh (ensemble seed 1) max|u| rose 1.24× over such a step
+/// (sample 273 at 30 kN/m) and 1.003× over a slowly drifting one with min s < 0
+/// (sample 204 at 25 kN/m), both with max|Δs| growing for 8 and 28 iterations in a row;
+/// a floe breaking through has no equilibrium, and its max|u| grows without bound (the
+/// paper's test waits for 1 m, about 150× the first).
+pub const RUNAWAY_DISPLACEMENT_FACTOR: f64 = 10.0;
+
 /// How each load step starts (MODEL.md, Staggered minimisation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -160,10 +170,12 @@ impl TractionFracture {
     /// [`RUNAWAY_ITERATIONS`] iterations in a row while min s fell. Near a stable state the
     /// staggered map contracts, so its changes shrink; growing ones mean the iterate is
     /// leaving every basin of an intact state, and with s* reached the crack has formed: the
-    /// plain iteration goes on to max |u| > 1 m. On every holding step of 200 random floes
-    /// (40 × 40) and of the paper mesh's floes measured, the change never grew once. Not so
-    /// with a tension–compression split, where a crack may run and stop within a holding
-    /// step: [`Breaking::Accelerated`] is not used there.
+    /// plain iteration goes on to max |u| > 1 m. Growing changes alone are not enough: a
+    /// crack may run and stop within a holding step (two of the first 312 floes of the
+    /// paper-mesh ensemble, seed 1, and commonly with a tension–compression split, where
+    /// [`Breaking::Accelerated`] is not used), so max|u| must also have grown
+    /// [`RUNAWAY_DISPLACEMENT_FACTOR`] times over the step, which a crack that stops does
+    /// not do.
     pub fn runaway(&self, solver: &Staggered) -> bool {
         let growth = solver.growth();
         let min_phase = solver.phase_range().0;
@@ -171,6 +183,7 @@ impl TractionFracture {
             && growth.iterations >= RUNAWAY_ITERATIONS
             && min_phase < self.min_phase
             && min_phase < growth.min_phase_before
+            && solver.max_displacement() > RUNAWAY_DISPLACEMENT_FACTOR * growth.first_displacement
     }
 
     /// Whether the solver's state has broken.

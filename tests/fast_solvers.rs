@@ -484,3 +484,41 @@ fn floes_sharing_a_set_up_run_exactly_as_alone() {
     same(&with_shared(&tension), &run(&tension));
     assert_eq!((shared.mesh_hits(), shared.systems().hits()), (3, 5));
 }
+
+/// Floe `sample` of the paper-mesh ensemble of seed 1 (the fast ramp and the accelerated
+/// breaking step, as an ensemble runs it) on the loads `start`..=`max`: the critical load
+/// must be the one the plain breaking step finds on the same ramp.
+fn accelerated_agrees_on_ensemble_floe(sample: u64, start: f64, max: f64) {
+    let critical = |breaking: &str| {
+        let sets: Vec<String> = [
+            "thickness.seed=1".to_string(),
+            format!("thickness.sample={sample}"),
+            format!("loading.start={start}"),
+            format!("loading.max={max}"),
+            format!("loading.breaking={breaking}"),
+        ]
+        .into();
+        let c = floecrack::ensemble::ensemble_config(None, &sets).expect("configuration");
+        let mut floe = Floe::new(&c).expect("set-up");
+        floe.run(|_, _| {}).expect("run").critical_load
+    };
+    let plain = critical("plain");
+    assert!(plain.is_some(), "sample {sample} breaks below {max}");
+    assert_eq!(critical("accelerated"), plain, "sample {sample}");
+}
+
+/// A crack that runs and stops within a holding step (sample 273 at 30 kN/m: max|Δs| grows
+/// for 8 iterations in a row while min s falls below s*, then the crack stops and the step
+/// converges, the floe 1.24 times as compliant) is not a break.
+#[test]
+fn a_crack_that_runs_and_stops_is_not_a_break() {
+    accelerated_agrees_on_ensemble_floe(273, 25e3, 35e3);
+}
+
+/// A partial crack that drifts slowly (sample 204 at 25 kN/m: min s < 0 from the start,
+/// max|Δs| growing for 28 iterations in a row, max|u| constant) is not a break.
+#[test]
+#[ignore = "the paper's 5 m cells on 1 km floes: about a minute"]
+fn a_slowly_drifting_crack_is_not_a_break() {
+    accelerated_agrees_on_ensemble_floe(204, 20e3, 30e3);
+}

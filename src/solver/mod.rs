@@ -281,13 +281,25 @@ pub struct Growth {
     pub iterations: usize,
     /// min s at the start of that run of iterations (before its first); +∞ when none.
     pub min_phase_before: f64,
+    /// max|u| after the load step's first displacement solve, m (the response of the state
+    /// the step started from to its load); +∞ before it.
+    pub first_displacement: f64,
 }
 
 impl Growth {
     const NONE: Growth = Growth {
         iterations: 0,
         min_phase_before: f64::INFINITY,
+        first_displacement: f64::INFINITY,
     };
+
+    /// No growing changes (yet), in the step whose first max|u| is `first_displacement`.
+    fn none_after(first_displacement: f64) -> Growth {
+        Growth {
+            first_displacement,
+            ..Growth::NONE
+        }
+    }
 }
 
 /// How the iterations of one load step ended.
@@ -780,6 +792,9 @@ impl Staggered {
                 return Err(SolverError::Cancelled);
             }
             self.solve_displacement()?;
+            if outcome.iterations == 0 {
+                self.growth = Growth::none_after(self.max_displacement());
+            }
             if let Some((plain, relaxed)) = potential_to_beat.take() {
                 // Energy safeguard: plain alternation never raises Π, so an extrapolated
                 // iterate that does is rejected for the plain one (one extra elasticity
@@ -820,7 +835,7 @@ impl Staggered {
                 }
                 self.growth.iterations += 1;
             } else {
-                self.growth = Growth::NONE;
+                self.growth = Growth::none_after(self.growth.first_displacement);
             }
             min_phase = self.phase_range().0;
             if stop(self) {
