@@ -151,6 +151,17 @@ impl SpdSystem {
         rows.binary_search(&r).ok().map(|k| start + k)
     }
 
+    /// The lower-triangular pattern in compressed columns: column pointers and row indices
+    /// (each column's rows increasing, its diagonal first).
+    pub fn lower_pattern(&self) -> (&[usize], &[usize]) {
+        (&self.col_ptr, &self.row_idx)
+    }
+
+    /// The stored values (lower triangle), in the order of [`SpdSystem::lower_pattern`].
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
     /// The stored values (lower triangle), to refill before [`SpdSystem::factorize`].
     pub fn values_mut(&mut self) -> &mut [f64] {
         &mut self.values
@@ -283,12 +294,21 @@ pub struct CgOutcome {
     pub converged: bool,
 }
 
+/// A symmetric positive definite approximation M⁻¹ of A⁻¹, applied as z = M⁻¹ r (a fixed
+/// linear operator, so that conjugate gradients may use it).
+pub trait Precondition {
+    /// z = M⁻¹ r.
+    fn apply(&mut self, r: &[f64], z: &mut [f64]);
+}
+
 /// The preconditioner of [`conjugate_gradient`].
 pub enum Preconditioner<'a> {
     /// z = D⁻¹ r with the given inverse diagonal.
     Jacobi(&'a [f64]),
     /// z = (L Lᵀ)⁻¹ r with the system's last (possibly lagged) Cholesky factor.
     LastFactor,
+    /// An operator of the caller's (a multigrid cycle).
+    Operator(&'a mut dyn Precondition),
 }
 
 /// Solves A x = b by preconditioned conjugate gradients from the initial guess in `x`,
@@ -301,7 +321,7 @@ pub fn conjugate_gradient(
     system: &mut SpdSystem,
     b: &[f64],
     x: &mut [f64],
-    preconditioner: Preconditioner<'_>,
+    mut preconditioner: Preconditioner<'_>,
     tolerance: f64,
     max_iterations: usize,
     work: &mut CgWorkspace,
@@ -313,9 +333,9 @@ pub fn conjugate_gradient(
     for (ri, bi) in r.iter_mut().zip(b) {
         *ri = bi - *ri;
     }
-    let apply = |system: &mut SpdSystem, r: &[f64], z: &mut [f64]| match preconditioner {
+    let mut apply = |system: &mut SpdSystem, r: &[f64], z: &mut [f64]| match &mut preconditioner {
         Preconditioner::Jacobi(inv) => {
-            for ((zi, ri), di) in z.iter_mut().zip(r).zip(inv) {
+            for ((zi, ri), di) in z.iter_mut().zip(r).zip(inv.iter()) {
                 *zi = ri * di;
             }
         }
@@ -323,6 +343,7 @@ pub fn conjugate_gradient(
             z.copy_from_slice(r);
             system.solve_in_place(z);
         }
+        Preconditioner::Operator(operator) => operator.apply(r, z),
     };
     let mut iterations = 0;
     apply(system, r, z);

@@ -15,6 +15,7 @@
 pub mod anderson;
 pub mod bounded;
 pub mod elasticity;
+pub mod multigrid;
 pub mod phase;
 
 use crate::fem::{Discretisation, Elements};
