@@ -1010,6 +1010,32 @@ impl Config {
                 "must be at least 1, got 0",
             ));
         }
+        if s.elasticity_solver == ElasticitySolver::Multigrid {
+            // The hierarchy is the structured mesh's nested coarse meshes (MODEL.md,
+            // Multigrid): no other mesh has one.
+            if self.mesh.kind != MeshKind::Structured {
+                let kind = match self.mesh.kind {
+                    MeshKind::Structured => "structured",
+                    MeshKind::Delaunay => "delaunay",
+                    MeshKind::Gmsh => "gmsh",
+                };
+                return Err(ConfigError::key(
+                    "solver.elasticity_solver",
+                    format!(
+                        "\"multigrid\" needs mesh.kind = \"structured\" (its coarse levels are the rectangle's nested coarser meshes), got mesh.kind = \"{kind}\""
+                    ),
+                ));
+            }
+            if !(self.mesh.nx.is_multiple_of(2) && self.mesh.ny.is_multiple_of(2)) {
+                return Err(ConfigError::key(
+                    "solver.elasticity_solver",
+                    format!(
+                        "\"multigrid\" needs even mesh.nx and mesh.ny (only then does the mesh of half the squares nest in it), got {} x {}",
+                        self.mesh.nx, self.mesh.ny
+                    ),
+                ));
+            }
+        }
         if !(1..=20).contains(&s.anderson_depth) {
             return Err(ConfigError::key(
                 "solver.anderson_depth",
@@ -2127,6 +2153,27 @@ mod tests {
             )
             .is_ok()
         );
+    }
+
+    #[test]
+    fn multigrid_needs_the_structured_mesh_with_even_counts() {
+        let c = from_text("", &["solver.elasticity_solver=multigrid"]).unwrap();
+        assert_eq!(c.solver.elasticity_solver, ElasticitySolver::Multigrid);
+        assert_eq!(
+            from_text("", &[]).unwrap().solver.elasticity_solver,
+            ElasticitySolver::Reuse
+        );
+        let e = from_text("", &["solver.elasticity_solver=multigrid", "mesh.nx=41"]).unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("solver.elasticity_solver"));
+        assert!(e.to_string().contains("even"), "{e}");
+        let e = from_text(
+            "[solver]\nelasticity_solver = \"multigrid\"\n[mesh]\nkind = \"delaunay\"\n",
+            &[],
+        )
+        .unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("solver.elasticity_solver"));
+        assert!(e.to_string().contains("structured"), "{e}");
+        assert_eq!(e.location.as_deref(), Some("test.toml line 2"));
     }
 
     #[test]

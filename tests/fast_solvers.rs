@@ -176,6 +176,45 @@ fn critical_loads_agree_with_the_plain_ramp() {
 }
 
 #[test]
+fn multigrid_reaches_the_direct_solvers_critical_loads_and_cracks() {
+    // The multigrid-preconditioned CG solves each elasticity system to 1e-3·ϵ of max|u|
+    // (the lagged factor's accuracy), so the staggered iterations follow the direct ones
+    // within the same margins as the other fast paths: the same load step breaks the
+    // floe, and a crack run to ϵ = 1e-9 agrees within 1e-6 (as the Anderson test below).
+    let with_multigrid = |c: &Config| {
+        let mut c = c.clone();
+        c.solver.elasticity_solver = ElasticitySolver::Multigrid;
+        c
+    };
+    for floe in [FLOES[0], FLOES[2]] {
+        let c = plain(small_floe(floe));
+        let (reference, _, _) = run(&c);
+        let (report, _, _) = run(&with_multigrid(&c));
+        assert!(reference.critical_load.is_some(), "{floe:?}");
+        assert_eq!(report.critical_load, reference.critical_load, "{floe:?}");
+        // Every system converged in the cycle's iteration cap: no fall-back factorisation.
+        assert_eq!(report.timings.elasticity_factorizations, 0, "{floe:?}");
+        assert!(report.timings.elasticity_cg_iterations > 0);
+    }
+    let c = plain(small_floe(&[
+        "thickness.kind=dfn",
+        "thickness.seed=2",
+        "loading.kind=tension",
+        "loading.displacement=2e-3",
+        "solver.tolerance=1e-9",
+    ]));
+    let (reference, s_ref, _) = run(&c);
+    let (report, s, _) = run(&with_multigrid(&c));
+    assert!(
+        reference.steps[0].min_phase < 0.1,
+        "the reference did not crack"
+    );
+    let ds = max_difference(&s, &s_ref);
+    assert!(ds < 1e-6, "s differs by {ds}");
+    assert_eq!(report.timings.elasticity_factorizations, 0);
+}
+
+#[test]
 fn cracking_random_floes_under_tension_reach_the_same_cracks() {
     // The case where plain iteration is slowest and the energy has several stationary
     // states: cracks run through the floes. Extrapolating from the first iteration on

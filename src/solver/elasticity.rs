@@ -1,16 +1,19 @@
 //! Half-step (a): for fixed s, minimise over u, i.e. solve ∇·[(s²+η)σ(u)] = 0 with the
 //! Dirichlet values and the nodal loads (eq. 6). The step owns its system and its solver
 //! strategy: a fresh sparse Cholesky factor, or conjugate gradients preconditioned by the
-//! last factor while the degradation has drifted little since it was computed. With the full
+//! last factor while the degradation has drifted little since it was computed, or conjugate
+//! gradients preconditioned by a multigrid V-cycle ([`super::multigrid`]). With the full
 //! tension–compression split the step is nonlinear (piecewise quadratic) and is solved by
 //! Newton's method, each iteration one such linear solve with the consistent tangent.
 
+use super::multigrid::{Hierarchy, Multigrid};
 use super::{ElasticitySolver, SolverError, Timings};
 use crate::fem::dofs::{DofMap, ElementScatter};
 use crate::fem::{Elements, elasticity_dofs, kernels};
-use crate::linalg::{CgWorkspace, Preconditioner, SpdSystem, conjugate_gradient};
+use crate::linalg::{CgWorkspace, Precondition, Preconditioner, SpdSystem, conjugate_gradient};
 use crate::material::Material;
 use crate::mesh::Mesh;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Conjugate-gradient iterations with the lagged elasticity factor before giving up and
@@ -27,6 +30,12 @@ const LAGGED_MAX_DRIFT: f64 = 0.1;
 /// When the lagged factor needed more than this many iterations, the next elasticity solve
 /// refactorises first.
 const LAGGED_REFACTOR_AFTER: usize = 3;
+
+/// Conjugate-gradient iterations with the multigrid cycle before giving up and solving by a
+/// fresh factorisation: about ten times what the intact and cracked floes need (14 to 17
+/// for a correction of 1e-12 of max|u|, from 32² to 256²), so that only a cycle that has
+/// stopped working falls back.
+const MULTIGRID_MAX_ITERATIONS: usize = 200;
 
 /// Newton iterations of one displacement step of the full split at most. The energy is
 /// piecewise quadratic and convex, so Newton with a line search settles on the final
@@ -93,6 +102,10 @@ pub struct ElasticityStep {
     refactor_next: bool,
     /// The phase field when the matrix was last factorised.
     s_at_factor: Vec<f64>,
+    /// The multigrid cycle (the `multigrid` strategy only), and its first estimate of u
+    /// (empty without multigrid).
+    multigrid: Option<Multigrid>,
+    estimate: Vec<f64>,
     /// A trial displacement of the full split's line search (all dofs).
     trial: Vec<f64>,
     /// The last Newton solve's residual max|f − f_int(u)| over the free dofs (N) and its
@@ -116,7 +129,15 @@ impl ElasticityStep {
         let n = dofs.unknowns();
         let mut unknowns = vec![0.0; n];
         dofs.gather(u, &mut unknowns);
+        let multigrid = match strategy {
+            ElasticitySolver::Multigrid => Some(Multigrid::new(Arc::new(Hierarchy::new(
+                mesh, &dofs, &system,
+            )?))),
+            ElasticitySolver::Direct | ElasticitySolver::Reuse => None,
+        };
         Ok(ElasticityStep {
+            estimate: vec![0.0; if multigrid.is_some() { n } else { 0 }],
+            multigrid,
             rhs: vec![0.0; n],
             unknowns,
             work: CgWorkspace::new(n),
@@ -202,7 +223,8 @@ impl ElasticityStep {
         self.solve_system(
             s,
             material.residual_stiffness,
-            linear_tolerance * scale,
+            linear_tolerance,
+            scale,
             timings,
         )?;
         self.dofs.scatter(&self.unknowns, u);
@@ -210,17 +232,20 @@ impl ElasticityStep {
     }
 
     /// Solves the assembled system for `self.unknowns` (its initial guess on entry) with the
-    /// step's strategy: CG preconditioned by the lagged factor to `tolerance` (absolute, in
-    /// the max norm of the predicted correction) while the degradation has drifted little,
-    /// else a fresh factorisation.
+    /// step's strategy: CG preconditioned by the lagged factor to `linear_tolerance` times
+    /// `scale` (the size of u; absolute, in the max norm of the predicted correction) while
+    /// the degradation has drifted little, or by the multigrid cycle of the current matrix
+    /// to the same tolerance; else (and when multigrid fails) a fresh factorisation.
     fn solve_system(
         &mut self,
         s: &[f64],
         eta: f64,
-        tolerance: f64,
+        linear_tolerance: f64,
+        scale: f64,
         timings: &mut Timings,
     ) -> Result<(), SolverError> {
-        let assembled = Instant::now();
+        let tolerance = linear_tolerance * scale;
+        let mut started = Instant::now();
         let mut solved = false;
         if self.strategy == ElasticitySolver::Reuse
             && self.system.has_factor()
@@ -240,8 +265,37 @@ impl ElasticityStep {
             self.refactor_next = outcome.iterations > LAGGED_REFACTOR_AFTER;
             solved = outcome.converged;
         }
+        if let Some(multigrid) = &mut self.multigrid {
+            // A matrix the setup refuses (not positive definite on a level) goes to the
+            // factorisation below, which reports it if it is the fine matrix's fault.
+            let ready = multigrid.update(&self.system).is_ok();
+            let set_up = Instant::now();
+            timings.elasticity_factor += (set_up - started).as_secs_f64();
+            started = set_up;
+            if ready {
+                let tolerance = if scale > 0.0 {
+                    tolerance
+                } else {
+                    // No u to measure the tolerance by (the first solve from rest): one
+                    // cycle from zero, M⁻¹f, is an estimate of u within a small factor.
+                    multigrid.apply(&self.rhs, &mut self.estimate);
+                    linear_tolerance * self.estimate.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+                };
+                let outcome = conjugate_gradient(
+                    &mut self.system,
+                    &self.rhs,
+                    &mut self.unknowns,
+                    Preconditioner::Operator(multigrid),
+                    tolerance,
+                    MULTIGRID_MAX_ITERATIONS,
+                    &mut self.work,
+                );
+                timings.elasticity_cg_iterations += outcome.iterations;
+                solved = outcome.converged && self.unknowns.iter().all(|v| v.is_finite());
+            }
+        }
         let mut finished = Instant::now();
-        timings.elasticity_solve += (finished - assembled).as_secs_f64();
+        timings.elasticity_solve += (finished - started).as_secs_f64();
         if !solved {
             self.system.factorize()?;
             self.s_at_factor.copy_from_slice(s);
@@ -309,7 +363,8 @@ impl ElasticityStep {
             self.solve_system(
                 s,
                 material.residual_stiffness,
-                linear_tolerance * scale,
+                linear_tolerance,
+                scale,
                 timings,
             )?;
             let correction = self.unknowns.iter().fold(0.0f64, |m, v| m.max(v.abs()));

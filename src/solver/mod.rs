@@ -42,6 +42,8 @@ pub enum SolverError {
     NotFiniteEnergy(&'static str),
     #[error(transparent)]
     Problem(#[from] ProblemError),
+    #[error(transparent)]
+    Multigrid(#[from] multigrid::MultigridError),
     #[error("the bound-constrained phase-field solve did not converge in {0} steps")]
     BoundNotConverged(usize),
     /// The caller's [`Cancel`] flag was raised: the iteration stopped where it was.
@@ -106,6 +108,10 @@ pub enum ElasticitySolver {
     /// Conjugate gradients preconditioned by the last Cholesky factor, warm-started from the
     /// last u; the matrix is refactorised only when that stops converging fast.
     Reuse,
+    /// Conjugate gradients preconditioned by a geometric multigrid V-cycle ([`multigrid`]),
+    /// warm-started from the last u: no factorisation of the fine matrix, whatever s does.
+    /// Only on the structured rectangle mesh with both counts even.
+    Multigrid,
 }
 
 /// The linear solver of the phase-field half-step.
@@ -172,6 +178,8 @@ impl SolverOptions {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct Timings {
     pub elasticity_assembly: f64,
+    /// The numeric factorisations of the elasticity matrix, and with multigrid its numeric
+    /// setup (the Galerkin products, the smoother's blocks, the coarsest factorisation).
     pub elasticity_factor: f64,
     pub elasticity_solve: f64,
     pub phase_assembly: f64,
@@ -180,7 +188,8 @@ pub struct Timings {
     pub elasticity_solves: usize,
     /// Numeric factorisations of the elasticity matrix.
     pub elasticity_factorizations: usize,
-    /// Conjugate-gradient iterations with the lagged elasticity factor.
+    /// Conjugate-gradient iterations with the lagged elasticity factor or the multigrid
+    /// cycle.
     pub elasticity_cg_iterations: usize,
     /// Newton iterations of the full tension–compression split's displacement steps (each
     /// one linear solve; 0 when the step is linear).
