@@ -43,7 +43,8 @@ fn staggered_iterations_do_not_allocate() {
     use floecrack::config::{FractureModel, Irreversibility};
     // The fast and the plain solvers, the bound-constrained (AT1 with the bound) and history
     // phase steps with a commit, and the tension–compression split: the full mode's Newton
-    // solve and the hybrid reset use buffers made with the solver.
+    // solve and the hybrid reset use buffers made with the solver; multigrid refills its
+    // levels and cycles in buffers made with the hierarchy.
     let (reuse, cg) = (ElasticitySolver::Reuse, PhaseSolver::Cg);
     for (elasticity, phase, model, irreversibility, split, mode) in [
         (
@@ -93,6 +94,22 @@ fn staggered_iterations_do_not_allocate() {
             Irreversibility::None,
             Split::Spectral,
             SplitMode::Hybrid,
+        ),
+        (
+            ElasticitySolver::Multigrid,
+            cg,
+            At2,
+            Irreversibility::None,
+            Split::None,
+            SplitMode::Full,
+        ),
+        (
+            ElasticitySolver::Multigrid,
+            cg,
+            At2,
+            Irreversibility::None,
+            Split::Spectral,
+            SplitMode::Full,
         ),
     ] {
         let mut c = Config::default();

@@ -947,39 +947,34 @@ mod tests {
 
     #[test]
     fn cracked_floe_converges_in_a_bounded_number_of_iterations() {
-        // s = 0 on a band of nodes (η = 1e-6): a vertical crack on an odd column (not a
-        // node of any coarse grid) and a diagonal one, each across 7/8 of the floe. The
-        // pieces left of the crack hang on a thin ligament, so the matrix is close to
-        // singular (condition ~1e6 times the intact one); the direct solution itself is
-        // accurate to about that times 1e-16 relative.
+        // s = 0 on a band of nodes two wide (so that the elements between them carry only
+        // η = 1e-6: a crack), across 7/8 of the floe: a vertical band on columns n/2 + 1
+        // and n/2 + 2 (one off every coarse grid line), and a diagonal band against the
+        // mesh's diagonal. The piece left of the crack hangs on a thin ligament and the
+        // crack's faces are free, so the coarse spaces (continuous across the crack) miss
+        // the opening modes; CG makes up for them with more iterations.
         let n = 64;
         let mesh = floe(n, Diagonal::Right);
-        let column = |k: usize| -> Vec<f64> {
+        let band = |inside: &dyn Fn(usize, usize) -> bool| -> Vec<f64> {
             (0..mesh.node_count())
                 .map(|p| {
                     let (i, j) = (p % (n + 1), p / (n + 1));
-                    if i == k && j >= n / 8 { 0.0 } else { 1.0 }
+                    if inside(i, j) && j >= n / 8 { 0.0 } else { 1.0 }
                 })
                 .collect()
         };
-        let diagonal: Vec<f64> = (0..mesh.node_count())
-            .map(|p| {
-                let (i, j) = (p % (n + 1), p / (n + 1));
-                if i + n / 8 == j + n / 4 && j >= n / 8 {
-                    0.0
-                } else {
-                    1.0
-                }
-            })
-            .collect();
-        for (name, s) in [("odd column", column(n / 2 + 1)), ("diagonal", diagonal)] {
+        let vertical = band(&|i, _| i == n / 2 + 1 || i == n / 2 + 2);
+        let diagonal = band(&|i, j| i + j == n || i + j == n + 1);
+        for (name, s) in [("vertical", vertical), ("diagonal", diagonal)] {
             let (iterations, difference, residual) = solve_both(&mesh, &clamped_right(&mesh), &s);
-            // Measured: 17 iterations for both, differences of 1e-12 to 2e-12 of max|u|
-            // and relative residuals of 1e-10. Bounds: twice the iterations, and the
-            // intact floe's error bound times 100 for the worse conditioning.
-            assert!(difference < 1e-8, "{name}: difference {difference}");
-            assert!(residual < 1e-9, "{name}: residual {residual}");
-            assert!(iterations <= 34, "{name}: {iterations} iterations");
+            // Measured: 33 (vertical) and 22 (diagonal) iterations, differences of 2e-11 and
+            // 1.6e-12 of max|u|, relative residuals of 1.3e-8 and 8e-11 (the crack's weak
+            // modes carry error at a residual η times smaller). Bounds: twice the
+            // iterations, and the measured figures times 100 (the direct solve's round-off
+            // grows with the conditioning too).
+            assert!(difference < 2e-9, "{name}: difference {difference}");
+            assert!(residual < 2e-6, "{name}: residual {residual}");
+            assert!(iterations <= 66, "{name}: {iterations} iterations");
         }
     }
 }
