@@ -268,7 +268,7 @@ impl ElasticityStep {
         if let Some(multigrid) = &mut self.multigrid {
             // A matrix the setup refuses (not positive definite on a level) goes to the
             // factorisation below, which reports it if it is the fine matrix's fault.
-            let ready = multigrid.update(&self.system).is_ok();
+            let ready = multigrid.update(&self.system, s, eta).is_ok();
             let set_up = Instant::now();
             timings.elasticity_factor += (set_up - started).as_secs_f64();
             started = set_up;

@@ -5,22 +5,24 @@
 //!
 //! The n_x × n_y mesh of [`Mesh::rectangle`] with both counts even contains the
 //! (n_x/2) × (n_y/2) mesh with the same diagonal exactly (each coarse triangle is four fine
-//! ones), so P1 interpolation P from the coarse to the fine mesh is exact: a fine node on a
+//! ones), so P1 interpolation from the coarse to the fine mesh is exact: a fine node on a
 //! coarse node copies it, a fine node at the midpoint of a coarse edge (horizontal, vertical
-//! or diagonal) takes the mean of the edge's ends, for both components. The coarse operators
-//! are the Galerkin products Pᵀ A P, so they carry s² + η exactly; coarsening goes on while
-//! both counts are even and the level has more than [`COARSEST_UNKNOWNS`] unknowns, and the
-//! coarsest level is solved by a sparse Cholesky factorisation. The smoother is nodal
-//! (2 × 2 block) symmetric Gauss–Seidel: a forward sweep before the coarse correction and a
-//! backward sweep after it, so that one V-cycle is a symmetric positive definite operator
-//! that may precondition conjugate gradients.
+//! or diagonal) takes the mean of the edge's ends, for both components. The prolongation P
+//! has that pattern; its midpoint weights follow the degradation ([`Multigrid::update`]),
+//! and are the P1 halves wherever s is uniform. The coarse operators are the Galerkin
+//! products Pᵀ A P, so they carry s² + η exactly; coarsening goes on while both counts are
+//! even and the level has more than [`COARSEST_UNKNOWNS`] unknowns, and the coarsest level
+//! is solved by a sparse Cholesky factorisation. The smoother is nodal (2 × 2 block)
+//! symmetric Gauss–Seidel: a forward sweep before the coarse correction and a backward sweep
+//! after it, so that one V-cycle is a symmetric positive definite operator that may
+//! precondition conjugate gradients.
 //!
-//! [`Hierarchy`] is the part fixed by the mesh and the Dirichlet set (prolongations, the
-//! patterns of the Galerkin products, the coarsest symbolic factorisation): it is built once
-//! and may be shared by every system on the same mesh. [`Multigrid`] holds the numbers of
-//! one matrix ([`Multigrid::update`]: the level matrices, the inverse nodal blocks, the
-//! coarsest numeric factor) and the work vectors of the cycle, so that refilling it and
-//! cycling allocate nothing.
+//! [`Hierarchy`] is the part fixed by the mesh and the Dirichlet set (the prolongations'
+//! patterns, the patterns of the Galerkin products, the coarsest symbolic factorisation): it
+//! is built once and may be shared by every system on the same mesh. [`Multigrid`] holds the
+//! numbers of one matrix ([`Multigrid::update`]: the prolongation weights, the level
+//! matrices, the inverse nodal blocks, the coarsest numeric factor) and the work vectors of
+//! the cycle, so that refilling it and cycling allocate nothing.
 
 use crate::fem::dofs::DofMap;
 use crate::linalg::{LinalgError, Precondition, SpdSystem};
@@ -190,6 +192,80 @@ struct Transfer {
     /// Pᵀ in compressed rows: per coarse unknown, the fine unknowns it feeds.
     transpose: Pattern,
     transpose_weight: Vec<f64>,
+    /// Per entry of `transpose`, the prolongation entry it mirrors: 2·(fine unknown) + slot.
+    transpose_source: Vec<u32>,
+    /// Per fine unknown, its node.
+    row_node: Vec<u32>,
+}
+
+/// What the operator-dependent weights of one prolongation need (see [`Multigrid::update`]):
+/// per fine node and parent slot, the fine triangles along the fine edge from the node to
+/// that parent (midpoint nodes only), and per fine triangle the coarse one that holds it.
+#[derive(Debug, Clone)]
+struct EdgeTriangles {
+    /// Triangles of (node n, slot k) at `triangles[ptr[2n + k]..ptr[2n + k + 1]]`.
+    ptr: Vec<usize>,
+    triangles: Vec<u32>,
+    parent_triangle: Vec<u32>,
+}
+
+impl EdgeTriangles {
+    fn new(grid: &StructuredGrid) -> EdgeTriangles {
+        let coarse = grid.coarse();
+        let mut terms: Vec<(usize, u32)> = Vec::new();
+        let mut parent_triangle = Vec::with_capacity(2 * grid.nx * grid.ny);
+        for (t, nodes) in grid.triangles().enumerate() {
+            for e in 0..3 {
+                let (p, q) = (nodes[e], nodes[(e + 1) % 3]);
+                for (m, other) in [(p, q), (q, p)] {
+                    let (parents, weights) = grid.parents(m);
+                    if weights[1] == 0.0 {
+                        continue;
+                    }
+                    for (slot, &parent) in parents.iter().enumerate() {
+                        let (ci, cj) = (parent % (coarse.nx + 1), parent / (coarse.nx + 1));
+                        if grid.node(2 * ci, 2 * cj) == other {
+                            terms.push((2 * m + slot, t as u32));
+                        }
+                    }
+                }
+            }
+            // The coarse triangle holding this one holds its centroid.
+            let centroid = nodes.iter().fold([0.0, 0.0], |c, &n| {
+                let (i, j) = (n % (grid.nx + 1), n / (grid.nx + 1));
+                [c[0] + i as f64 / 6.0, c[1] + j as f64 / 6.0]
+            });
+            let (ci, cj) = (centroid[0].floor(), centroid[1].floor());
+            let (x, y) = (centroid[0] - ci, centroid[1] - cj);
+            let upper = match grid.diagonal {
+                Diagonal::Right => y > x,
+                Diagonal::Left => x + y > 1.0,
+            };
+            let square = cj as usize * coarse.nx + ci as usize;
+            parent_triangle.push((2 * square + usize::from(upper)) as u32);
+        }
+        terms.sort_unstable();
+        let slots = 2 * grid.node_count();
+        let mut ptr = vec![0; slots + 1];
+        for &(k, _) in &terms {
+            ptr[k + 1] += 1;
+        }
+        for k in 0..slots {
+            ptr[k + 1] += ptr[k];
+        }
+        EdgeTriangles {
+            ptr,
+            triangles: terms.into_iter().map(|(_, t)| t).collect(),
+            parent_triangle,
+        }
+    }
+
+    /// The mean coefficient of the triangles along the edge from `node` to its parent
+    /// `slot`.
+    fn mean(&self, node: usize, slot: usize, coefficients: &[f64]) -> f64 {
+        let list = &self.triangles[self.ptr[2 * node + slot]..self.ptr[2 * node + slot + 1]];
+        list.iter().map(|&t| coefficients[t as usize]).sum::<f64>() / list.len() as f64
+    }
 }
 
 /// The part of one level that the mesh and the Dirichlet set fix.
@@ -207,6 +283,9 @@ pub struct Hierarchy {
     levels: Vec<LevelPattern>,
     /// `transfers[l]` prolongs from level l + 1 to level l.
     transfers: Vec<Transfer>,
+    /// The grid of each level but the coarsest, and what its prolongation's weights need.
+    grids: Vec<StructuredGrid>,
+    edges: Vec<EdgeTriangles>,
     /// Per stored entry of the fine system's lower triangle, its two positions in level 0's
     /// full pattern (the same for a diagonal entry).
     fine_positions: Vec<[u32; 2]>,
@@ -239,8 +318,12 @@ impl Hierarchy {
             matrix: fine,
         }];
         let mut transfers = Vec::new();
+        let mut grids = Vec::new();
         let mut grid = grid;
-        while grid.coarsens() && free.len() > COARSEST_UNKNOWNS {
+        while grid.coarsens() && (free.len() > COARSEST_UNKNOWNS || transfers.is_empty()) {
+            // At least one coarsening, even on a mesh the size rule would not coarsen, so
+            // that the option means what it says on any mesh that has a hierarchy.
+            grids.push(grid);
             let (transfer, coarse_free) = prolongation(&grid, &free);
             let coarse = galerkin_pattern(&levels[levels.len() - 1].matrix, &transfer);
             levels.push(LevelPattern {
@@ -250,17 +333,6 @@ impl Hierarchy {
             transfers.push(transfer);
             free = coarse_free;
             grid = grid.coarse();
-        }
-        if transfers.is_empty() {
-            // Too small to coarsen by the size rule: one coarsening all the same, so that
-            // the option means what it says on any mesh that has a hierarchy.
-            let (transfer, coarse_free) = prolongation(&grid, &free);
-            let coarse = galerkin_pattern(&levels[0].matrix, &transfer);
-            levels.push(LevelPattern {
-                blocks: node_blocks(&coarse_free),
-                matrix: coarse,
-            });
-            transfers.push(transfer);
         }
         let coarsest = &levels[levels.len() - 1].matrix;
         let n = coarsest.rows();
@@ -291,6 +363,8 @@ impl Hierarchy {
         Ok(Hierarchy {
             levels,
             transfers,
+            edges: grids.iter().map(EdgeTriangles::new).collect(),
+            grids,
             fine_positions,
             coarse_col_ptr,
             coarse_row_idx,
@@ -419,12 +493,14 @@ fn prolongation(grid: &StructuredGrid, free: &[usize]) -> (Transfer, Vec<usize>)
     let mut next = ptr[..nc].to_vec();
     let mut col = vec![0u32; ptr[nc]];
     let mut transpose_weight = vec![0.0; ptr[nc]];
+    let mut transpose_source = vec![0u32; ptr[nc]];
     for (f, (cols, weights)) in rows.iter().enumerate() {
-        for (&c, &w) in cols.iter().zip(weights) {
+        for (slot, (&c, &w)) in cols.iter().zip(weights).enumerate() {
             if w > 0.0 {
                 let k = next[c as usize];
                 col[k] = f as u32;
                 transpose_weight[k] = w;
+                transpose_source[k] = (2 * f + slot) as u32;
                 next[c as usize] += 1;
             }
         }
@@ -434,6 +510,8 @@ fn prolongation(grid: &StructuredGrid, free: &[usize]) -> (Transfer, Vec<usize>)
             rows,
             transpose: Pattern { ptr, col },
             transpose_weight,
+            transpose_source,
+            row_node: free.iter().map(|&d| (d / 2) as u32).collect(),
         },
         coarse_free,
     )
@@ -482,6 +560,11 @@ struct LevelValues {
 pub struct Multigrid {
     hierarchy: Arc<Hierarchy>,
     levels: Vec<LevelValues>,
+    /// Per level but the coarsest: the degradation coefficient of each triangle.
+    coefficients: Vec<Vec<f64>>,
+    /// Per prolongation: the weights of each fine unknown's parents, and of Pᵀ's entries.
+    row_weights: Vec<Vec<[f64; 2]>>,
+    transpose_weights: Vec<Vec<f64>>,
     /// Per coarse unknown, its position in the row being formed (Galerkin products).
     row_position: Vec<usize>,
     coarse_values: Vec<f64>,
@@ -519,6 +602,21 @@ impl Multigrid {
         ]);
         Multigrid {
             levels,
+            coefficients: hierarchy
+                .grids
+                .iter()
+                .map(|g| vec![0.0; 2 * g.nx * g.ny])
+                .collect(),
+            row_weights: hierarchy
+                .transfers
+                .iter()
+                .map(|t| t.rows.iter().map(|r| r.1).collect())
+                .collect(),
+            transpose_weights: hierarchy
+                .transfers
+                .iter()
+                .map(|t| t.transpose_weight.clone())
+                .collect(),
             row_position: vec![0; widest],
             coarse_values: vec![0.0; hierarchy.coarse_row_idx.len()],
             coarse_factor: vec![0.0; symbolic.len_val()],
@@ -533,21 +631,64 @@ impl Multigrid {
     }
 
     /// The numeric setup for the values of `system` (the matrix of the hierarchy's
-    /// pattern): the Galerkin products level by level, the inverse nodal blocks and the
-    /// coarsest factorisation.
-    pub fn update(&mut self, system: &SpdSystem) -> Result<(), LinalgError> {
+    /// pattern) with the nodal phase field `s` and residual stiffness `eta` it was
+    /// assembled with: the prolongations' weights, the Galerkin products level by level,
+    /// the inverse nodal blocks and the coarsest factorisation.
+    ///
+    /// The weights follow the degradation (operator-dependent interpolation, as black-box
+    /// multigrid does for jumping coefficients): a fine node at the midpoint of a coarse
+    /// edge takes its ends with weights proportional to the mean coefficient ∫(s²+η)/|t| of
+    /// the fine triangles along its fine edge to each end, so that across a crack band it
+    /// follows the side it is joined to; where the coefficient is the same on both sides
+    /// (an intact floe) the weights are ½ and P is the P1 interpolation. A coarse
+    /// triangle's coefficient is the harmonic mean of its four children's (a crack through
+    /// any of them weakens it).
+    pub fn update(&mut self, system: &SpdSystem, s: &[f64], eta: f64) -> Result<(), LinalgError> {
         let h = &*self.hierarchy;
         let fine = &mut self.levels[0].values;
         for (&v, &[a, b]) in system.values().iter().zip(&h.fine_positions) {
             fine[a as usize] = v;
             fine[b as usize] = v;
         }
+        for (c, nodes) in self.coefficients[0].iter_mut().zip(h.grids[0].triangles()) {
+            let [a, b, d] = nodes.map(|n| s[n]);
+            *c = (a * a + b * b + d * d + a * b + a * d + b * d) / 6.0 + eta;
+        }
         for l in 0..h.transfers.len() {
+            let (transfer, edges) = (&h.transfers[l], &h.edges[l]);
+            let coefficients = &self.coefficients[l];
+            for (k, w) in self.row_weights[l].iter_mut().enumerate() {
+                if transfer.rows[k].1[1] > 0.0 {
+                    let node = transfer.row_node[k] as usize;
+                    let (c0, c1) = (
+                        edges.mean(node, 0, coefficients),
+                        edges.mean(node, 1, coefficients),
+                    );
+                    *w = [c0 / (c0 + c1), c1 / (c0 + c1)];
+                }
+            }
+            for (w, &source) in self.transpose_weights[l]
+                .iter_mut()
+                .zip(&transfer.transpose_source)
+            {
+                *w = self.row_weights[l][source as usize / 2][source as usize % 2];
+            }
+            if l + 1 < h.grids.len() {
+                let (done, rest) = self.coefficients.split_at_mut(l + 1);
+                let coarse = &mut rest[0];
+                coarse.iter_mut().for_each(|c| *c = 0.0);
+                for (&c, &parent) in done[l].iter().zip(&edges.parent_triangle) {
+                    coarse[parent as usize] += 0.25 / c;
+                }
+                coarse.iter_mut().for_each(|c| *c = 1.0 / *c);
+            }
             let (done, rest) = self.levels.split_at_mut(l + 1);
             galerkin_values(
                 &h.levels[l].matrix,
                 &done[l].values,
-                &h.transfers[l],
+                transfer,
+                &self.row_weights[l],
+                &self.transpose_weights[l],
                 &h.levels[l + 1].matrix,
                 &mut rest[0].values,
                 &mut self.row_position,
@@ -609,17 +750,23 @@ impl Multigrid {
         }
         let (fine, coarse) = self.levels.split_at_mut(l + 1);
         let (fine, coarse) = (&mut fine[l], &mut coarse[0]);
+        let transpose_weights = &self.transpose_weights[l];
         for (c, b) in coarse.b.iter_mut().enumerate() {
             *b = transfer
                 .transpose
                 .row(c)
-                .map(|k| transfer.transpose_weight[k] * fine.r[transfer.transpose.col[k] as usize])
+                .map(|k| transpose_weights[k] * fine.r[transfer.transpose.col[k] as usize])
                 .sum();
         }
         self.cycle(l + 1);
         let (fine, coarse) = self.levels.split_at_mut(l + 1);
         let (fine, coarse) = (&mut fine[l], &coarse[0]);
-        for (x, (cols, weights)) in fine.x.iter_mut().zip(&transfer.rows) {
+        for ((x, (cols, _)), weights) in fine
+            .x
+            .iter_mut()
+            .zip(&transfer.rows)
+            .zip(&self.row_weights[l])
+        {
             *x += weights[0] * coarse.x[cols[0] as usize] + weights[1] * coarse.x[cols[1] as usize];
         }
         gauss_seidel(pattern, fine, true);
@@ -637,10 +784,13 @@ impl Precondition for Multigrid {
 
 /// The values of Pᵀ A P in the pattern `coarse`, row by row (a sparse accumulator: the
 /// position of each column of the row in `position`).
+#[allow(clippy::too_many_arguments)]
 fn galerkin_values(
     fine: &Pattern,
     fine_values: &[f64],
     transfer: &Transfer,
+    row_weights: &[[f64; 2]],
+    transpose_weights: &[f64],
     coarse: &Pattern,
     coarse_values: &mut [f64],
     position: &mut [usize],
@@ -652,9 +802,10 @@ fn galerkin_values(
         }
         for k in transfer.transpose.row(row) {
             let i = transfer.transpose.col[k] as usize;
-            let wi = transfer.transpose_weight[k];
+            let wi = transpose_weights[k];
             for a in fine.row(i) {
-                let (cols, weights) = &transfer.rows[fine.col[a] as usize];
+                let j = fine.col[a] as usize;
+                let (cols, weights) = (&transfer.rows[j].0, &row_weights[j]);
                 let v = wi * fine_values[a];
                 coarse_values[position[cols[0] as usize]] += v * weights[0];
                 if weights[1] > 0.0 {
@@ -794,7 +945,8 @@ mod tests {
         let (dofs, mut system, rhs) = elasticity(mesh, fixed, s);
         let hierarchy = Arc::new(Hierarchy::new(mesh, &dofs, &system).expect("hierarchy"));
         let mut mg = Multigrid::new(hierarchy);
-        mg.update(&system).expect("numeric setup");
+        mg.update(&system, s, Material::default().residual_stiffness)
+            .expect("numeric setup");
         system.factorize().expect("SPD");
         let mut direct = rhs.clone();
         system.solve_in_place(&mut direct);
@@ -894,14 +1046,29 @@ mod tests {
             let product = galerkin_pattern(&pattern, &transfer);
             let mut product_values = vec![0.0; product.col.len()];
             let mut position = vec![0; product.rows()];
+            let geometric: Vec<[f64; 2]> = transfer.rows.iter().map(|r| r.1).collect();
             galerkin_values(
                 &pattern,
                 &values,
                 &transfer,
+                &geometric,
+                &transfer.transpose_weight,
                 &product,
                 &mut product_values,
                 &mut position,
             );
+            // The operator-dependent weights of a constant s are exactly the P1 ones (both
+            // sides of every midpoint see the same mean coefficient).
+            let fixed = clamped_right(&fine);
+            let (dofs, held, _) = elasticity(&fine, &fixed, &vec![s; fine.node_count()]);
+            let mut mg = Multigrid::new(Arc::new(
+                Hierarchy::new(&fine, &dofs, &held).expect("hierarchy"),
+            ));
+            mg.update(&held, &vec![s; fine.node_count()], 1e-6)
+                .expect("numeric setup");
+            for (w, t) in mg.row_weights.iter().zip(&mg.hierarchy.transfers) {
+                assert!(w.iter().zip(&t.rows).all(|(a, b)| *a == b.1));
+            }
             let largest = max_abs(direct.values());
             let mut compared = 0;
             for r in 0..product.rows() {
@@ -925,7 +1092,7 @@ mod tests {
     fn intact_floe_iterations_do_not_grow_with_the_mesh() {
         // A V-cycle's contraction factor on a nested hierarchy is bounded independently of
         // h (standard multigrid theory), so CG needs about as many iterations on every
-        // mesh; measured 14, 17, 17, 17 for 32² to 256².
+        // mesh; measured 14, 17, 17, 18 for 32² to 256².
         let mut counts = Vec::new();
         for n in [32, 64, 128, 256] {
             let mesh = floe(n, Diagonal::Right);
@@ -951,8 +1118,9 @@ mod tests {
         // η = 1e-6: a crack), across 7/8 of the floe: a vertical band on columns n/2 + 1
         // and n/2 + 2 (one off every coarse grid line), and a diagonal band against the
         // mesh's diagonal. The piece left of the crack hangs on a thin ligament and the
-        // crack's faces are free, so the coarse spaces (continuous across the crack) miss
-        // the opening modes; CG makes up for them with more iterations.
+        // crack's faces are free. With P1 weights (continuous across the crack) the coarse
+        // spaces miss the opening modes and CG needed 33 and 22 iterations; the weights
+        // that follow the degradation let coarse functions jump across the band.
         let n = 64;
         let mesh = floe(n, Diagonal::Right);
         let band = |inside: &dyn Fn(usize, usize) -> bool| -> Vec<f64> {
@@ -967,14 +1135,14 @@ mod tests {
         let diagonal = band(&|i, j| i + j == n || i + j == n + 1);
         for (name, s) in [("vertical", vertical), ("diagonal", diagonal)] {
             let (iterations, difference, residual) = solve_both(&mesh, &clamped_right(&mesh), &s);
-            // Measured: 33 (vertical) and 22 (diagonal) iterations, differences of 2e-11 and
-            // 1.6e-12 of max|u|, relative residuals of 1.3e-8 and 8e-11 (the crack's weak
-            // modes carry error at a residual η times smaller). Bounds: twice the
-            // iterations, and the measured figures times 100 (the direct solve's round-off
-            // grows with the conditioning too).
+            // Measured: 19 iterations for both, differences of 1.2e-11 and 1.2e-12 of
+            // max|u|, relative residuals of 3.7e-9 and 1.3e-10 (the crack's weak modes carry
+            // error at a residual η times smaller). Bounds: twice the iterations, and the
+            // measured figures times 100 (the direct solve's round-off grows with the
+            // conditioning too).
             assert!(difference < 2e-9, "{name}: difference {difference}");
-            assert!(residual < 2e-6, "{name}: residual {residual}");
-            assert!(iterations <= 66, "{name}: {iterations} iterations");
+            assert!(residual < 5e-7, "{name}: residual {residual}");
+            assert!(iterations <= 38, "{name}: {iterations} iterations");
         }
     }
 }
