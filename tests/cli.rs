@@ -231,6 +231,27 @@ fn bad_input_exits_with_status_2_and_names_the_key() {
         "thickness.segments",
     );
     refuses(&["no-such-file.toml"], None, "no-such-file.toml");
+    // Multigrid needs the structured mesh's nested coarse meshes.
+    refuses(
+        &[
+            "--set",
+            "solver.elasticity_solver=multigrid",
+            "--set",
+            "mesh.nx=21",
+        ],
+        None,
+        "solver.elasticity_solver",
+    );
+    refuses(
+        &[
+            "--set",
+            "solver.elasticity_solver=multigrid",
+            "--set",
+            "mesh.kind=delaunay",
+        ],
+        None,
+        "solver.elasticity_solver",
+    );
 }
 
 #[test]
