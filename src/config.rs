@@ -1026,6 +1026,18 @@ impl Config {
                     ),
                 ));
             }
+            if m.split != Split::None && m.split_mode == SplitMode::Full {
+                // Measured on a 40 × 40 spectral-split ramp: the Newton tangents' solves
+                // missed 200 CG iterations in about half the cases and fell back to a
+                // factorisation, 6x slower than the direct solver.
+                return Err(ConfigError::key(
+                    "solver.elasticity_solver",
+                    format!(
+                        "\"multigrid\" is for the linear elasticity step: with material.split = \"{}\" and material.split_mode = \"full\" the displacement step is a Newton solve whose tangents it does not precondition well; use \"direct\" or \"reuse\", or split_mode = \"hybrid\"",
+                        m.split.name()
+                    ),
+                ));
+            }
             if !(self.mesh.nx.is_multiple_of(2) && self.mesh.ny.is_multiple_of(2)) {
                 return Err(ConfigError::key(
                     "solver.elasticity_solver",
@@ -2174,6 +2186,21 @@ mod tests {
         assert_eq!(e.key.as_deref(), Some("solver.elasticity_solver"));
         assert!(e.to_string().contains("structured"), "{e}");
         assert_eq!(e.location.as_deref(), Some("test.toml line 2"));
+        let multigrid = "solver.elasticity_solver=multigrid";
+        let e = from_text("", &[multigrid, "material.split=spectral"]).unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("solver.elasticity_solver"));
+        assert!(e.to_string().contains("Newton"), "{e}");
+        assert!(
+            from_text(
+                "",
+                &[
+                    multigrid,
+                    "material.split=spectral",
+                    "material.split_mode=hybrid"
+                ]
+            )
+            .is_ok()
+        );
     }
 
     #[test]

@@ -109,7 +109,7 @@ fn staggered_iterations_do_not_allocate() {
             At2,
             Irreversibility::None,
             Split::Spectral,
-            SplitMode::Full,
+            SplitMode::Hybrid,
         ),
     ] {
         let mut c = Config::default();

@@ -110,7 +110,9 @@ pub enum ElasticitySolver {
     Reuse,
     /// Conjugate gradients preconditioned by a geometric multigrid V-cycle ([`multigrid`]),
     /// warm-started from the last u: no factorisation of the fine matrix, whatever s does.
-    /// Only on the structured rectangle mesh with both counts even.
+    /// Only on the structured rectangle mesh with both counts even; the configuration allows
+    /// it only for the linear displacement step (with the full split's Newton tangents many
+    /// solves fall back to a factorisation).
     Multigrid,
 }
 
