@@ -32,9 +32,9 @@ const LAGGED_MAX_DRIFT: f64 = 0.1;
 const LAGGED_REFACTOR_AFTER: usize = 3;
 
 /// Conjugate-gradient iterations with the multigrid cycle before giving up and solving by a
-/// fresh factorisation: about ten times what the intact and cracked floes need (14 to 17
-/// for a correction of 1e-12 of max|u|, from 32² to 256²), so that only a cycle that has
-/// stopped working falls back.
+/// fresh factorisation: about ten times what the intact and cracked floes need (14 to 19
+/// for a correction of 1e-12 of max|u| from 32² to 256², 19 to 24 for 1e-9 with crack
+/// bands up to 1000²), so that only a cycle that has stopped working falls back.
 const MULTIGRID_MAX_ITERATIONS: usize = 200;
 
 /// Newton iterations of one displacement step of the full split at most. The energy is

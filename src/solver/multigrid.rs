@@ -37,8 +37,9 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 use std::sync::Arc;
 
-/// Coarsening stops at a level with at most this many unknowns (a 31 × 31 mesh): its
-/// Cholesky factor costs less than a fine-level smoothing sweep on the paper's mesh.
+/// Coarsening stops at a level with at most this many unknowns (about a 30 × 30 mesh), small
+/// enough for its sparse Cholesky factor to cost little beside the finer levels' sweeps
+/// (the 200 × 200 mesh coarsens to 25 × 25, the 1000 × 1000 one stops at 125 × 125, odd).
 pub const COARSEST_UNKNOWNS: usize = 2000;
 
 /// The counts and the diagonal of a mesh made by [`Mesh::rectangle`].
