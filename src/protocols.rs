@@ -77,8 +77,8 @@ pub const RELAXATION_FACTOR: f64 = 3.0;
 /// The growing changes in a row after which [`Breaking::Accelerated`] over-relaxes.
 pub const RELAXATION_AFTER: usize = 2;
 
-/// The growing changes in a row, with min s below s* and lower than before them, after
-/// which [`Breaking::Accelerated`] counts the floe as broken ([`TractionFracture::runaway`]).
+/// The growing changes in a row that make a step a runaway for [`Breaking::Accelerated`]'s
+/// verdict ([`TractionFracture::runaway`]).
 pub const RUNAWAY_ITERATIONS: usize = 3;
 
 /// How many times its first max|u| the displacement of a breaking step must have grown
@@ -166,8 +166,9 @@ pub struct TractionFracture {
 
 impl TractionFracture {
     /// The earlier verdict of [`Breaking::Accelerated`] (paper's test only): min s is below
-    /// s* and the iteration is running away, its max|Δs| having grown for the last
-    /// [`RUNAWAY_ITERATIONS`] iterations in a row while min s fell. Near a stable state the
+    /// s*, the iteration has run away (its max|Δs| grew for [`RUNAWAY_ITERATIONS`]
+    /// iterations in a row at some point of the step), and max|u| has grown
+    /// [`RUNAWAY_DISPLACEMENT_FACTOR`] times over the step. Near a stable state the
     /// staggered map contracts, so its changes shrink; growing ones mean the iterate is
     /// leaving every basin of an intact state, and with s* reached the crack has formed: the
     /// plain iteration goes on to max |u| > 1 m. Growing changes alone are not enough: a
@@ -180,9 +181,8 @@ impl TractionFracture {
         let growth = solver.growth();
         let min_phase = solver.phase_range().0;
         self.fragments.is_none()
-            && growth.iterations >= RUNAWAY_ITERATIONS
+            && growth.longest >= RUNAWAY_ITERATIONS
             && min_phase < self.min_phase
-            && min_phase < growth.min_phase_before
             && solver.max_displacement() > RUNAWAY_DISPLACEMENT_FACTOR * growth.first_displacement
     }
 

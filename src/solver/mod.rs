@@ -296,6 +296,8 @@ pub struct Growth {
     /// max|u| after the load step's first displacement solve, m (the response of the state
     /// the step started from to its load); +∞ before it.
     pub first_displacement: f64,
+    /// The longest run of growing changes so far in this load step.
+    pub longest: usize,
 }
 
 impl Growth {
@@ -303,12 +305,15 @@ impl Growth {
         iterations: 0,
         min_phase_before: f64::INFINITY,
         first_displacement: f64::INFINITY,
+        longest: 0,
     };
 
-    /// No growing changes (yet), in the step whose first max|u| is `first_displacement`.
-    fn none_after(first_displacement: f64) -> Growth {
+    /// The run of growing changes ended (or has not begun); the step's first max|u| and
+    /// longest run stay.
+    fn ended(self) -> Growth {
         Growth {
-            first_displacement,
+            first_displacement: self.first_displacement,
+            longest: self.longest,
             ..Growth::NONE
         }
     }
@@ -805,7 +810,7 @@ impl Staggered {
             }
             self.solve_displacement()?;
             if outcome.iterations == 0 {
-                self.growth = Growth::none_after(self.max_displacement());
+                self.growth.first_displacement = self.max_displacement();
             }
             if let Some((plain, relaxed)) = potential_to_beat.take() {
                 // Energy safeguard: plain alternation never raises Π, so an extrapolated
@@ -846,8 +851,9 @@ impl Staggered {
                     self.growth.min_phase_before = min_phase;
                 }
                 self.growth.iterations += 1;
+                self.growth.longest = self.growth.longest.max(self.growth.iterations);
             } else {
-                self.growth = Growth::none_after(self.growth.first_displacement);
+                self.growth = self.growth.ended();
             }
             min_phase = self.phase_range().0;
             if stop(self) {
