@@ -20,8 +20,8 @@ pub enum VariantArg {
 #[derive(clap::Args)]
 pub struct EnsembleArgs {
     /// A TOML configuration file (default: the paper's section 3.3 setup). `thickness.kind`
-    /// is "dfn", and the ramp the fast one with the accelerated breaking step (README,
-    /// Ensembles), for each key the file or a --set does not give.
+    /// is "dfn", and the ramp the fast one (README, Ensembles), for each key the file or a
+    /// --set does not give.
     pub config: Option<PathBuf>,
     /// N: the number of floes; floe i (0 <= i < N) uses thickness.sample = i.
     #[arg(long)]

@@ -174,10 +174,9 @@ pub fn ensemble_config(path: Option<&Path>, overrides: &[String]) -> Result<Conf
 /// `given(section, key)` says the caller does not set: the random network
 /// (`thickness.kind = "dfn"`); no settled cracks (`fracture.settle = false`: an ensemble
 /// records critical loads, which settling leaves unchanged, at three to six times a random
-/// floe's ramp; set it to record the pieces of settled cracks); and the fast ramp with the
-/// accelerated breaking step ([`ENSEMBLE_FAST_RAMP`]), which find the paper ramp's critical
-/// loads (tests/fast_solvers.rs) in about 0.4 of its time. The accelerated breaking step
-/// needs early stopping, so a caller who sets `solver.early_stop` keeps the plain one.
+/// floe's ramp; set it to record the pieces of settled cracks); and the fast ramp
+/// ([`ENSEMBLE_FAST_RAMP`]), which finds the paper ramp's critical loads
+/// (tests/fast_solvers.rs) in about half its time.
 pub fn ensemble_defaults(given: impl Fn(&str, &str) -> bool) -> Vec<String> {
     let mut defaults = vec![
         ("thickness", "kind", "dfn"),
@@ -187,19 +186,18 @@ pub fn ensemble_defaults(given: impl Fn(&str, &str) -> bool) -> Vec<String> {
     defaults
         .into_iter()
         .filter(|(section, key, _)| !given(section, key))
-        .filter(|(_, key, _)| *key != "breaking" || !given("solver", "early_stop"))
         .map(|(section, key, value)| format!("{section}.{key}={value}"))
         .collect()
 }
 
-/// The ramp an ensemble's floes run unless the caller sets these keys: the adaptive search,
-/// ϵ = 1e-4 for the ramp's steps with the rate-aware stop, and the accelerated breaking step
-/// (docs/MODEL.md, Critical stress; README, Performance).
-pub const ENSEMBLE_FAST_RAMP: [(&str, &str, &str); 4] = [
+/// The ramp an ensemble's floes run unless the caller sets these keys: the adaptive search
+/// and ϵ = 1e-4 for the ramp's steps with the rate-aware stop (docs/MODEL.md, Critical
+/// stress; README, Performance). The breaking step stays the paper's: the accelerated one's
+/// early verdict called floes broken that the paper's test lets hold (README, Performance).
+pub const ENSEMBLE_FAST_RAMP: [(&str, &str, &str); 3] = [
     ("loading", "search", "adaptive"),
     ("loading", "tolerance", "1e-4"),
     ("loading", "rate_aware", "true"),
-    ("loading", "breaking", "accelerated"),
 ];
 
 /// The most floes one ensemble holds: its to-do list and its results table are kept in
@@ -559,13 +557,11 @@ mod tests {
         assert_eq!(c.loading.search, Search::Adaptive);
         assert_eq!(c.loading.tolerance, Some(1e-4));
         assert!(c.loading.rate_aware);
-        assert_eq!(c.loading.breaking, Breaking::Accelerated);
-        // The caller's keys win, and without early stopping the breaking step stays plain
-        // (the accelerated one would be refused).
-        let c = set(&["loading.search=ramp", "solver.early_stop=false"]);
-        assert_eq!(c.loading.search, Search::Ramp);
         assert_eq!(c.loading.breaking, Breaking::Plain);
-        assert!(!c.solver.early_stop);
+        // The caller's keys win.
+        let c = set(&["loading.search=ramp", "loading.breaking=accelerated"]);
+        assert_eq!(c.loading.search, Search::Ramp);
+        assert_eq!(c.loading.breaking, Breaking::Accelerated);
         assert_eq!(
             set(&["loading.tolerance=1e-6"]).loading.tolerance,
             Some(1e-6)
