@@ -368,16 +368,20 @@ def test_ensemble_keyboard_interrupt_leaves_a_folder_that_resumes(tmp_path, pyth
         seen.append(event["kind"])
         if event["kind"] == "finished" and event["done"] == 1:
             _thread.interrupt_main()
+            # The main thread looks for signals every 50 ms while the ensemble runs; a 10 x 10
+            # floe takes a few milliseconds, so wait here (the GIL released) until it has looked,
+            # or the whole ensemble may finish first.
+            time.sleep(0.5)
 
     with pytest.raises(KeyboardInterrupt):
-        floecrack.ensemble(config, samples=6, seed=2, jobs=1, directory=tmp_path / "e",
+        floecrack.ensemble(config, samples=12, seed=2, jobs=1, directory=tmp_path / "e",
                            progress=interrupt)
     recorded = sorted(p.name for p in (tmp_path / "e" / "floes").iterdir())
-    assert 1 <= len(recorded) < 6
+    assert 1 <= len(recorded) < 12
     assert all(name.endswith(".json") for name in recorded)
-    rest = floecrack.ensemble(config, samples=6, seed=2, jobs=1, directory=tmp_path / "e",
+    rest = floecrack.ensemble(config, samples=12, seed=2, jobs=1, directory=tmp_path / "e",
                               progress=False)
-    assert rest.skipped == len(recorded) and rest.members == 6
+    assert rest.skipped == len(recorded) and rest.members == 12
 
 
 def test_contacts_array_becomes_force_loads():
