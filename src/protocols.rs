@@ -224,6 +224,14 @@ pub struct RampOptions {
     pub breaking: Breaking,
 }
 
+impl RampOptions {
+    /// The `k`-th load factor of the grid, start + k·step (a multiple of the step, not a
+    /// running sum, so that it stays exact).
+    pub fn load(&self, k: usize) -> f64 {
+        self.start + k as f64 * self.step
+    }
+}
+
 impl Default for RampOptions {
     /// The paper's section 3.3 ramp: L = 5, 10, … ≤ 100 kN/m (for the unit traction of
     /// 1 N/m), each step from the previous state, ϵ = 1e-6, N = 5000, stopped early once the
@@ -276,9 +284,8 @@ pub fn traction_ramp(
     options: &RampOptions,
     mut on_step: impl FnMut(&StepRecord, &Staggered),
 ) -> Result<RampOutcome, SolverError> {
-    // The loads are multiples of the step, not a running sum, so that they stay exact.
     let count = ((options.max - options.start) / options.step + 1e-9).floor() as usize + 1;
-    let load_of = |k: usize| options.start + k as f64 * options.step;
+    let load_of = |k: usize| options.load(k);
     let mut steps = Vec::new();
     let mut critical_load = None;
     let mut held: Option<(f64, Snapshot)> = None;
@@ -290,14 +297,11 @@ pub fn traction_ramp(
     };
     match search {
         Search::Adaptive => {
-            // Invariant as for bisection: every load up to `held_index` holds, `broke`
-            // breaks (count: none found yet); `next` is the next load to probe.
-            let mut held_index: Option<usize> = None;
-            let mut broke = count;
-            let mut saved = solver.snapshot();
+            // `next` is the next load to probe.
+            let mut bracket = Bracket::new(solver, count);
             let mut next = 0;
             let mut careful = false;
-            while next < broke {
+            while next < bracket.broke {
                 let (record, contraction) =
                     load_step_measured(solver, probe, options, load_of(next))?;
                 on_step(&record, solver);
@@ -306,16 +310,14 @@ pub fn traction_ramp(
                 if fractured {
                     // Back to the paper's grid from the last load that held (unless this
                     // is the load after it: then the run ends in this breaking step).
-                    broke = next;
+                    bracket.broke = next;
                     careful = true;
-                    next = held_index.map_or(0, |h| h + 1);
-                    if next < broke {
-                        solver.restore(&saved);
+                    next = bracket.lowest_untried();
+                    if next < bracket.broke {
+                        solver.restore(&bracket.saved);
                     }
                 } else {
-                    held_index = Some(next);
-                    solver.commit();
-                    saved = solver.snapshot();
+                    bracket.hold(next, solver);
                     // The highest load of the grid below the fraction of the predicted
                     // critical load, at least the next one.
                     let aim = match predicted_critical_load(load_of(next), contraction) {
@@ -331,28 +333,16 @@ pub fn traction_ramp(
                         1
                     }
                     .max(1);
-                    next = if broke == count && next + 1 < count && next + ahead >= count {
+                    next = if bracket.broke == count && next + 1 < count && next + ahead >= count {
                         // Never step over the last load without trying it.
                         count - 1
                     } else {
-                        (next + ahead).min(broke)
+                        (next + ahead).min(bracket.broke)
                     };
                 }
             }
-            if broke < count {
-                critical_load = Some(load_of(broke));
-                finish_at_critical_load(
-                    solver,
-                    probe,
-                    options,
-                    load_of(broke),
-                    &mut steps,
-                    &mut on_step,
-                )?;
-                if let Some(h) = held_index {
-                    held = Some((load_of(h), saved));
-                }
-            }
+            (critical_load, held) =
+                bracket.finish(solver, probe, options, count, &mut steps, &mut on_step)?;
         }
         Search::Ramp => {
             let mut held_load: Option<f64> = None;
@@ -372,43 +362,25 @@ pub fn traction_ramp(
             }
         }
         Search::Bisect => {
-            // Invariant: every load up to index `held_index` holds (None: none tried yet,
-            // the intact state), and index `broke` breaks (count: none found yet).
-            let mut held_index: Option<usize> = None;
-            let mut broke = count;
-            let mut saved = solver.snapshot();
+            let mut bracket = Bracket::new(solver, count);
             loop {
-                let low = held_index.map_or(0, |h| h + 1);
-                if low >= broke {
+                let low = bracket.lowest_untried();
+                if low >= bracket.broke {
                     break;
                 }
-                let mid = (low + broke - 1) / 2;
-                solver.restore(&saved);
+                let mid = (low + bracket.broke - 1) / 2;
+                solver.restore(&bracket.saved);
                 let record = load_step(solver, probe, options, load_of(mid))?;
                 on_step(&record, solver);
                 if record.fractured {
-                    broke = mid;
+                    bracket.broke = mid;
                 } else {
-                    held_index = Some(mid);
-                    solver.commit();
-                    saved = solver.snapshot();
+                    bracket.hold(mid, solver);
                 }
                 steps.push(record);
             }
-            if broke < count {
-                critical_load = Some(load_of(broke));
-                finish_at_critical_load(
-                    solver,
-                    probe,
-                    options,
-                    load_of(broke),
-                    &mut steps,
-                    &mut on_step,
-                )?;
-                if let Some(h) = held_index {
-                    held = Some((load_of(h), saved));
-                }
-            }
+            (critical_load, held) =
+                bracket.finish(solver, probe, options, count, &mut steps, &mut on_step)?;
         }
     }
     Ok(RampOutcome {
@@ -418,29 +390,70 @@ pub fn traction_ramp(
     })
 }
 
-/// Ends a search that has found the critical load as the paper's ramp ends, in the breaking
-/// step from the last load that held: when the last probe run was not that step (the climb
-/// back after an overshoot, or a bisection, ended on the load below), the solver holds the
-/// state of the load below and the step at `critical` is run again from it, so that the
-/// final fields and fragments are those of the critical load's breaking step.
-fn finish_at_critical_load(
-    solver: &mut Staggered,
-    probe: &[f64],
-    options: &RampOptions,
-    critical: f64,
-    steps: &mut Vec<StepRecord>,
-    on_step: &mut impl FnMut(&StepRecord, &Staggered),
-) -> Result<(), SolverError> {
-    if steps
-        .last()
-        .is_some_and(|s| s.fractured && s.load == Some(critical))
-    {
-        return Ok(());
+/// [`RampOutcome::held`].
+type HeldState = Option<(f64, Snapshot)>;
+
+/// Where the adaptive search and bisection stand on the ramp's grid of loads: every load up
+/// to index `held` holds (`None`: none found yet, the intact state), the load at index `broke`
+/// breaks (the grid's count: none found yet), and `saved` is the state of the highest load
+/// that held, with its irreversibility data committed.
+struct Bracket {
+    held: Option<usize>,
+    broke: usize,
+    saved: Snapshot,
+}
+
+impl Bracket {
+    fn new(solver: &Staggered, count: usize) -> Self {
+        Bracket {
+            held: None,
+            broke: count,
+            saved: solver.snapshot(),
+        }
     }
-    let record = load_step(solver, probe, options, critical)?;
-    on_step(&record, solver);
-    steps.push(record);
-    Ok(())
+
+    /// The lowest load index not known to hold.
+    fn lowest_untried(&self) -> usize {
+        self.held.map_or(0, |h| h + 1)
+    }
+
+    /// Records that the load at `index`, the solver's current state, holds.
+    fn hold(&mut self, index: usize, solver: &mut Staggered) {
+        self.held = Some(index);
+        solver.commit();
+        self.saved = solver.snapshot();
+    }
+
+    /// Ends a search as the paper's ramp ends, in the critical load's breaking step from the
+    /// last load that held: when the last probe run was not that step (the climb back after
+    /// an overshoot, or a bisection, ended on the load below), the solver holds the state of
+    /// the load below and the breaking step is run again from it, so that the final fields
+    /// and fragments are those of the critical load. Returns the ramp's critical load and
+    /// held state ([`RampOutcome`]).
+    fn finish(
+        self,
+        solver: &mut Staggered,
+        probe: &[f64],
+        options: &RampOptions,
+        count: usize,
+        steps: &mut Vec<StepRecord>,
+        on_step: &mut impl FnMut(&StepRecord, &Staggered),
+    ) -> Result<(Option<f64>, HeldState), SolverError> {
+        if self.broke >= count {
+            return Ok((None, None));
+        }
+        let critical = options.load(self.broke);
+        let ended_there = steps
+            .last()
+            .is_some_and(|s| s.fractured && s.load == Some(critical));
+        if !ended_there {
+            let record = load_step(solver, probe, options, critical)?;
+            on_step(&record, solver);
+            steps.push(record);
+        }
+        let held = self.held.map(|h| (options.load(h), self.saved));
+        Ok((Some(critical), held))
+    }
 }
 
 /// One step of a ramp at load factor `load`.
