@@ -647,7 +647,8 @@ mod tests {
         let table = ResultsTable::read(&path).unwrap();
         assert_eq!(table.rows[0].fragments, None);
         assert_eq!(table.rows[0].crack_length, None);
-        // A table without the columns at all (docs/paper-study/results.csv).
+        // A table without the columns at all (ensembles written before they existed, such as
+        // the first 312-floe study in docs/paper-study/).
         std::fs::write(
             &path,
             "sample,critical_load,fractured,mean_thickness,min_thickness,alpha,most_vertical_height,most_vertical_sin,iterations,seconds\n0,45000,true,0.9,0.001,0.3,0.25,0.99,120,1.5\n",
