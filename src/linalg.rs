@@ -13,6 +13,21 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 use std::sync::{Arc, OnceLock};
 
+mod nested_dissection;
+pub use nested_dissection::nested_dissection;
+
+/// The fill-reducing ordering of a sparse Cholesky factorisation. The solvers use AMD: on
+/// the paper's elasticity pattern [`nested_dissection`] factorises no faster, from 200 × 200
+/// to 1000 × 1000 cells (`cargo run --release --example orderings`; README, Performance).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Ordering {
+    /// Approximate minimum degree (faer's).
+    #[default]
+    Amd,
+    /// [`nested_dissection`] of the matrix graph.
+    NestedDissection,
+}
+
 /// A failure of the sparse factorisation.
 #[derive(Debug, thiserror::Error)]
 pub enum LinalgError {
@@ -38,6 +53,7 @@ pub struct Pattern {
     n: usize,
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
+    ordering: Ordering,
     symbolic: OnceLock<Result<SymbolicCholesky<usize>, String>>,
 }
 
@@ -54,13 +70,27 @@ impl Pattern {
                     None,
                     &self.row_idx,
                 );
-                factorize_symbolic_cholesky(
-                    pattern,
-                    Side::Lower,
-                    SymmetricOrdering::Amd,
-                    CholeskySymbolicParams::default(),
-                )
-                .map_err(|e| format!("{e:?}"))
+                let symbolic = |ordering| {
+                    factorize_symbolic_cholesky(
+                        pattern,
+                        Side::Lower,
+                        ordering,
+                        CholeskySymbolicParams::default(),
+                    )
+                    .map_err(|e| format!("{e:?}"))
+                };
+                match self.ordering {
+                    Ordering::Amd => symbolic(SymmetricOrdering::Amd),
+                    Ordering::NestedDissection => {
+                        let order = nested_dissection(self.n, &self.col_ptr, &self.row_idx);
+                        let mut inverse = vec![0; self.n];
+                        for (k, &v) in order.iter().enumerate() {
+                            inverse[v] = k;
+                        }
+                        let perm = faer::perm::PermRef::new_checked(&order, &inverse, self.n);
+                        symbolic(SymmetricOrdering::Custom(perm))
+                    }
+                }
             })
             .as_ref()
             .map_err(|e| LinalgError::Symbolic(self.name, e.clone()))
@@ -94,11 +124,22 @@ pub struct SpdSystem {
 
 impl SpdSystem {
     /// Builds the lower-triangular pattern of an n × n matrix from the unknowns that each
-    /// element couples (`None` for a local dof that is not in the system).
+    /// element couples (`None` for a local dof that is not in the system), to be factorised
+    /// in AMD order.
     pub fn from_elements<'a>(
         name: &'static str,
         n: usize,
         elements: impl Iterator<Item = &'a [Option<usize>]>,
+    ) -> Result<SpdSystem, LinalgError> {
+        SpdSystem::from_elements_ordered(name, n, elements, Ordering::Amd)
+    }
+
+    /// [`SpdSystem::from_elements`] with the fill-reducing `ordering` of its factorisations.
+    pub fn from_elements_ordered<'a>(
+        name: &'static str,
+        n: usize,
+        elements: impl Iterator<Item = &'a [Option<usize>]>,
+        ordering: Ordering,
     ) -> Result<SpdSystem, LinalgError> {
         let mut columns: Vec<Vec<usize>> = vec![Vec::new(); n];
         for dofs in elements {
@@ -130,6 +171,7 @@ impl SpdSystem {
             n,
             col_ptr,
             row_idx,
+            ordering,
             symbolic: OnceLock::new(),
         })))
     }
@@ -476,6 +518,10 @@ mod tests {
 
     /// A 2D Laplacian plus a mass-like shift, assembled from "elements" of grid edges.
     fn grid_system(n: usize, shift: f64) -> SpdSystem {
+        grid_system_ordered(n, shift, Ordering::Amd)
+    }
+
+    fn grid_system_ordered(n: usize, shift: f64, ordering: Ordering) -> SpdSystem {
         let id = |i: usize, j: usize| j * n + i;
         let mut edges = Vec::new();
         for j in 0..n {
@@ -489,8 +535,13 @@ mod tests {
             }
         }
         let pattern: Vec<[Option<usize>; 2]> = edges.iter().map(|e| e.map(Some)).collect();
-        let mut sys =
-            SpdSystem::from_elements("grid", n * n, pattern.iter().map(|e| &e[..])).unwrap();
+        let mut sys = SpdSystem::from_elements_ordered(
+            "grid",
+            n * n,
+            pattern.iter().map(|e| &e[..]),
+            ordering,
+        )
+        .unwrap();
         for e in &edges {
             for (p, q, v) in [(e[0], e[0], 1.0), (e[1], e[1], 1.0), (e[1], e[0], -1.0)] {
                 let k = sys.position(p, q).unwrap();
@@ -502,6 +553,35 @@ mod tests {
             sys.values_mut()[k] += shift;
         }
         sys
+    }
+
+    #[test]
+    fn both_orderings_solve_the_same_system() {
+        // A grid Laplacian with a small shift (condition number about 1e4): the solution
+        // in nested dissection order agrees with AMD's to round-off.
+        let n = 40;
+        let x_true: Vec<f64> = (0..n * n).map(|k| (k as f64 * 0.21).sin()).collect();
+        let mut solutions = Vec::new();
+        for ordering in [Ordering::Amd, Ordering::NestedDissection] {
+            let mut sys = grid_system_ordered(n, 1e-3, ordering);
+            let mut b = vec![0.0; n * n];
+            sys.multiply(&x_true, &mut b);
+            sys.factorize().unwrap();
+            sys.solve_in_place(&mut b);
+            let error = b
+                .iter()
+                .zip(&x_true)
+                .map(|(x, t)| (x - t).abs())
+                .fold(0.0, f64::max);
+            assert!(error < 1e-10, "{ordering:?}: error {error}");
+            solutions.push(b);
+        }
+        let gap = solutions[0]
+            .iter()
+            .zip(&solutions[1])
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(gap < 1e-10, "{gap}");
     }
 
     #[test]

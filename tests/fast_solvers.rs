@@ -315,7 +315,12 @@ fn ramps_agree(
         for (k, (extra, search)) in variants.iter().enumerate() {
             let mut with = keys.clone();
             with.extend_from_slice(extra);
-            let (report, _, _) = run(&fast(small_floe(&with), *search));
+            let mut c = fast(small_floe(&with), *search);
+            // A variant's own elasticity solver wins over `fast`'s.
+            if extra.contains(&MULTIGRID) {
+                c.solver.elasticity_solver = ElasticitySolver::Multigrid;
+            }
+            let (report, _, _) = run(&c);
             assert_eq!(
                 report.critical_load, reference.critical_load,
                 "seed {seed}, {extra:?}: the critical load differs from the paper ramp's"
@@ -413,6 +418,29 @@ const PAPER_MESH: [&str; 5] = [
     "mesh.ny=200",
     "thickness.length_range=[500, 1500]",
 ];
+
+const MULTIGRID: &str = "solver.elasticity_solver=multigrid";
+
+/// Multigrid-preconditioned CG in place of the lagged factorisation, with the ensembles'
+/// fast ramp, finds the paper ramp's critical loads without a single factorisation (the
+/// coarsest level's small one is not counted).
+fn multigrid_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) {
+    let with: Vec<&str> = FAST_RAMP.iter().copied().chain([MULTIGRID]).collect();
+    let counts = ramps_agree(mesh, seeds, &[(&with, Search::Adaptive)]);
+    assert_eq!(counts[1].factorisations, 0, "{:?}", counts[1]);
+    assert!(counts[0].factorisations > 0, "{:?}", counts[0]);
+}
+
+#[test]
+fn multigrid_finds_the_plain_ramps_critical_loads_on_fifty_random_floes() {
+    multigrid_agrees(&[], 200..250);
+}
+
+#[test]
+#[ignore = "the paper's 5 m cells on 1 km floes: minutes"]
+fn multigrid_finds_the_plain_ramps_critical_loads_on_the_paper_mesh() {
+    multigrid_agrees(&PAPER_MESH, 0..10);
+}
 
 #[test]
 fn the_accelerated_breaking_step_finds_the_plain_ramps_critical_loads_on_fifty_random_floes() {
