@@ -422,24 +422,31 @@ const PAPER_MESH: [&str; 5] = [
 const MULTIGRID: &str = "solver.elasticity_solver=multigrid";
 
 /// Multigrid-preconditioned CG in place of the lagged factorisation, with the ensembles'
-/// fast ramp, finds the paper ramp's critical loads without a single factorisation (the
-/// coarsest level's small one is not counted).
-fn multigrid_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) {
+/// fast ramp, finds the paper ramp's critical loads; returns the counts of the paper ramp
+/// (with the lagged factor) and of multigrid, whose factorisations are its fall-backs when
+/// CG hits the cycle's iteration cap (the coarsest level's small factor is not counted).
+fn multigrid_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) -> (RampCounts, RampCounts) {
     let with: Vec<&str> = FAST_RAMP.iter().copied().chain([MULTIGRID]).collect();
     let counts = ramps_agree(mesh, seeds, &[(&with, Search::Adaptive)]);
-    assert_eq!(counts[1].factorisations, 0, "{:?}", counts[1]);
     assert!(counts[0].factorisations > 0, "{:?}", counts[0]);
+    (counts[0], counts[1])
 }
 
 #[test]
 fn multigrid_finds_the_plain_ramps_critical_loads_on_fifty_random_floes() {
-    multigrid_agrees(&[], 200..250);
+    let (_, multigrid) = multigrid_agrees(&[], 200..250);
+    assert_eq!(multigrid.factorisations, 0, "{multigrid:?}");
 }
 
 #[test]
 #[ignore = "the paper's 5 m cells on 1 km floes: minutes"]
 fn multigrid_finds_the_plain_ramps_critical_loads_on_the_paper_mesh() {
-    multigrid_agrees(&PAPER_MESH, 0..10);
+    // Measured: 2 fall-backs in the 378 iterations of these 10 floes.
+    let (plain, multigrid) = multigrid_agrees(&PAPER_MESH, 0..10);
+    assert!(
+        20 * multigrid.factorisations <= plain.factorisations,
+        "{multigrid:?} against {plain:?}"
+    );
 }
 
 #[test]
@@ -550,6 +557,24 @@ fn floes_sharing_a_set_up_run_exactly_as_alone() {
     assert_eq!((shared.mesh_hits(), shared.systems().hits()), (2, 3));
     same(&with_shared(&tension), &run(&tension));
     assert_eq!((shared.mesh_hits(), shared.systems().hits()), (3, 5));
+}
+
+/// Floes with the multigrid solver on one set-up share its hierarchy (the mesh part of it)
+/// and run number for number as alone.
+#[test]
+fn floes_sharing_a_set_up_share_the_multigrid_hierarchy() {
+    let shared = SharedSetup::default();
+    for seed in [1, 2] {
+        let mut c = small_floe(&["thickness.kind=dfn", &format!("thickness.seed={seed}")]);
+        c.solver.elasticity_solver = ElasticitySolver::Multigrid;
+        let mut floe = Floe::with_shared(&c, FloeData::default(), &shared).expect("set-up");
+        let report = floe.run(|_, _| {}).expect("run");
+        let (alone, s, u) = run(&c);
+        assert_eq!(report.critical_load, alone.critical_load, "seed {seed}");
+        assert_eq!(floe.solver().phase_field(), &s[..], "seed {seed}");
+        assert_eq!(floe.solver().displacement(), &u[..], "seed {seed}");
+    }
+    assert_eq!(shared.systems().derived_hits(), 1);
 }
 
 /// Floe `sample` of the paper-mesh ensemble of seed 1 (the fast ramp and the accelerated

@@ -277,7 +277,10 @@ pub struct SystemCache(Arc<Mutex<CacheState>>);
 #[derive(Default)]
 struct CacheState {
     systems: Vec<Arc<dyn Any + Send + Sync>>,
+    /// What was built from a cached pattern (a multigrid hierarchy), with that pattern.
+    derived: Vec<(Arc<Pattern>, Arc<dyn Any + Send + Sync>)>,
     hits: usize,
+    derived_hits: usize,
 }
 
 struct CachedSystem<const K: usize, const P: usize> {
@@ -292,6 +295,50 @@ impl SystemCache {
     /// How many systems were taken from the cache instead of being built.
     pub fn hits(&self) -> usize {
         self.lock().hits
+    }
+
+    /// How many things derived from a pattern were taken from the cache
+    /// ([`SystemCache::derived`]).
+    pub fn derived_hits(&self) -> usize {
+        self.lock().derived_hits
+    }
+
+    /// The `T` kept for `pattern` that `fits`, or else `make`'s, kept for the next caller (a
+    /// multigrid hierarchy depends on the mesh and held dofs alone, as the pattern does).
+    /// `make` runs without the lock held: two threads that miss at once both build one, and
+    /// the first kept serves later callers.
+    pub fn derived<T: Any + Send + Sync, E>(
+        &self,
+        pattern: &Arc<Pattern>,
+        fits: impl Fn(&T) -> bool,
+        make: impl FnOnce() -> Result<T, E>,
+    ) -> Result<Arc<T>, E> {
+        let find = |state: &CacheState| {
+            state.derived.iter().find_map(|(p, d)| {
+                let d = Arc::clone(d).downcast::<T>().ok()?;
+                (Arc::ptr_eq(p, pattern) && fits(&d)).then_some(d)
+            })
+        };
+        {
+            let mut state = self.lock();
+            if let Some(d) = find(&state) {
+                state.derived_hits += 1;
+                return Ok(d);
+            }
+        }
+        let made = Arc::new(make()?);
+        let mut state = self.lock();
+        if let Some(d) = find(&state) {
+            return Ok(d);
+        }
+        if state.derived.len() == CACHED_SYSTEMS {
+            state.derived.remove(0);
+        }
+        state.derived.push((
+            Arc::clone(pattern),
+            Arc::clone(&made) as Arc<dyn Any + Send + Sync>,
+        ));
+        Ok(made)
     }
 
     fn lock(&self) -> std::sync::MutexGuard<'_, CacheState> {

@@ -6,14 +6,13 @@
 //! tension–compression split the step is nonlinear (piecewise quadratic) and is solved by
 //! Newton's method, each iteration one such linear solve with the consistent tangent.
 
-use super::multigrid::{Hierarchy, Multigrid};
+use super::multigrid::{Hierarchy, Multigrid, StructuredGrid};
 use super::{ElasticitySolver, SolverError, Timings};
 use crate::fem::dofs::{DofMap, ElementScatter, SystemCache};
 use crate::fem::{Elements, elasticity_dofs, kernels};
 use crate::linalg::{CgWorkspace, Precondition, Preconditioner, SpdSystem, conjugate_gradient};
 use crate::material::Material;
 use crate::mesh::Mesh;
-use std::sync::Arc;
 use std::time::Instant;
 
 /// Conjugate-gradient iterations with the lagged elasticity factor before giving up and
@@ -131,9 +130,17 @@ impl ElasticityStep {
         let mut unknowns = vec![0.0; n];
         dofs.gather(u, &mut unknowns);
         let multigrid = match strategy {
-            ElasticitySolver::Multigrid => Some(Multigrid::new(Arc::new(Hierarchy::new(
-                mesh, &dofs, &system,
-            )?))),
+            ElasticitySolver::Multigrid => {
+                // The hierarchy depends on the pattern (the mesh's topology and the held
+                // dofs) and the grid: floes sharing the one share the other.
+                let grid = StructuredGrid::of(mesh);
+                let hierarchy = cache.derived(
+                    system.pattern(),
+                    |h: &Hierarchy| Some(h.grid()) == grid,
+                    || Hierarchy::new(mesh, &dofs, &system),
+                )?;
+                Some(Multigrid::new(hierarchy))
+            }
             ElasticitySolver::Direct | ElasticitySolver::Reuse => None,
         };
         Ok(ElasticityStep {

@@ -374,6 +374,11 @@ impl Hierarchy {
         })
     }
 
+    /// The finest level's grid.
+    pub fn grid(&self) -> StructuredGrid {
+        self.grids[0]
+    }
+
     /// Unknowns per level, finest first.
     pub fn level_sizes(&self) -> Vec<usize> {
         self.levels.iter().map(|l| l.matrix.rows()).collect()
