@@ -83,10 +83,7 @@ impl Pattern {
                     Ordering::Amd => symbolic(SymmetricOrdering::Amd),
                     Ordering::NestedDissection => {
                         let order = nested_dissection(self.n, &self.col_ptr, &self.row_idx);
-                        let mut inverse = vec![0; self.n];
-                        for (k, &v) in order.iter().enumerate() {
-                            inverse[v] = k;
-                        }
+                        let inverse = nested_dissection::inverse_order(&order);
                         let perm = faer::perm::PermRef::new_checked(&order, &inverse, self.n);
                         symbolic(SymmetricOrdering::Custom(perm))
                     }

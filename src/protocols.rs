@@ -285,7 +285,6 @@ pub fn traction_ramp(
     mut on_step: impl FnMut(&StepRecord, &Staggered),
 ) -> Result<RampOutcome, SolverError> {
     let count = ((options.max - options.start) / options.step + 1e-9).floor() as usize + 1;
-    let load_of = |k: usize| options.load(k);
     let mut steps = Vec::new();
     let mut critical_load = None;
     let mut held: Option<(f64, Snapshot)> = None;
@@ -303,7 +302,7 @@ pub fn traction_ramp(
             let mut careful = false;
             while next < bracket.broke {
                 let (record, contraction) =
-                    load_step_measured(solver, probe, options, load_of(next))?;
+                    load_step_measured(solver, probe, options, options.load(next))?;
                 on_step(&record, solver);
                 let fractured = record.fractured;
                 steps.push(record);
@@ -320,7 +319,7 @@ pub fn traction_ramp(
                     bracket.hold(next, solver);
                     // The highest load of the grid below the fraction of the predicted
                     // critical load, at least the next one.
-                    let aim = match predicted_critical_load(load_of(next), contraction) {
+                    let aim = match predicted_critical_load(options.load(next), contraction) {
                         Some(c) if !careful => {
                             ((options.probe_fraction * c - options.start) / options.step + 1e-9)
                                 .floor()
@@ -348,17 +347,17 @@ pub fn traction_ramp(
             let mut held_load: Option<f64> = None;
             for k in 0..count {
                 let before = solver.snapshot();
-                let record = load_step(solver, probe, options, load_of(k))?;
+                let record = load_step(solver, probe, options, options.load(k))?;
                 on_step(&record, solver);
                 let broke = record.fractured;
                 steps.push(record);
                 if broke {
-                    critical_load = Some(load_of(k));
+                    critical_load = Some(options.load(k));
                     held = held_load.map(|l| (l, before));
                     break;
                 }
                 solver.commit();
-                held_load = Some(load_of(k));
+                held_load = Some(options.load(k));
             }
         }
         Search::Bisect => {
@@ -370,7 +369,7 @@ pub fn traction_ramp(
                 }
                 let mid = (low + bracket.broke - 1) / 2;
                 solver.restore(&bracket.saved);
-                let record = load_step(solver, probe, options, load_of(mid))?;
+                let record = load_step(solver, probe, options, options.load(mid))?;
                 on_step(&record, solver);
                 if record.fractured {
                     bracket.broke = mid;

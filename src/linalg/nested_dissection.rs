@@ -55,6 +55,16 @@ pub fn nested_dissection(n: usize, col_ptr: &[usize], row_idx: &[usize]) -> Vec<
     order
 }
 
+/// The inverse of an elimination order: `inverse[v]` is the step at which vertex v is
+/// eliminated (faer's permutations take both).
+pub fn inverse_order(order: &[usize]) -> Vec<usize> {
+    let mut inverse = vec![0; order.len()];
+    for (k, &v) in order.iter().enumerate() {
+        inverse[v] = k;
+    }
+    inverse
+}
+
 /// The symmetric adjacency without the diagonal.
 struct Graph {
     start: Vec<usize>,
@@ -313,10 +323,7 @@ mod tests {
             .len_val()
         }
         let in_order = |order: &[usize]| {
-            let mut inverse = vec![0; n];
-            for (k, &v) in order.iter().enumerate() {
-                inverse[v] = k;
-            }
+            let inverse = inverse_order(order);
             entries(
                 pattern,
                 SymmetricOrdering::Custom(faer::perm::PermRef::new_checked(order, &inverse, n)),

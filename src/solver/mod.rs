@@ -291,8 +291,6 @@ pub struct Growth {
     /// Consecutive iterations, up to the last, whose max|s − s_prev| exceeded the previous
     /// iteration's (0 when the last one did not).
     pub iterations: usize,
-    /// min s at the start of that run of iterations (before its first); +∞ when none.
-    pub min_phase_before: f64,
     /// max|u| after the load step's first displacement solve, m (the response of the state
     /// the step started from to its load); +∞ before it.
     pub first_displacement: f64,
@@ -303,7 +301,6 @@ pub struct Growth {
 impl Growth {
     const NONE: Growth = Growth {
         iterations: 0,
-        min_phase_before: f64::INFINITY,
         first_displacement: f64::INFINITY,
         longest: 0,
     };
@@ -798,7 +795,6 @@ impl Staggered {
         };
         let mut first_change = f64::NAN;
         let mut last_change = f64::NAN;
-        let mut min_phase = self.phase_range().0;
         // After an extrapolated step (Anderson's or over-relaxed): the total potential of the
         // plain state it replaced, which the extrapolated iterate must not exceed once its u
         // is known, and whether it was over-relaxed.
@@ -847,15 +843,11 @@ impl Staggered {
             let ratio = change / last_change;
             last_change = change;
             if ratio > 1.0 {
-                if self.growth.iterations == 0 {
-                    self.growth.min_phase_before = min_phase;
-                }
                 self.growth.iterations += 1;
                 self.growth.longest = self.growth.longest.max(self.growth.iterations);
             } else {
                 self.growth = self.growth.ended();
             }
-            min_phase = self.phase_range().0;
             if stop(self) {
                 outcome.stopped = true;
                 break;
