@@ -11,14 +11,16 @@ use std::time::Instant;
 
 /// The `--set` overrides that select the paper's plain method: a direct factorisation of
 /// both systems every iteration, plain alternation, every load of the ramp, each step to
-/// the paper's ϵ = 1e-6 with the plain stop, and plain iterations in the breaking step.
-pub const PLAIN_METHOD: [&str; 7] = [
+/// the paper's ϵ = 1e-6 with the plain stop and the fixed inner tolerance, and plain
+/// iterations in the breaking step.
+pub const PLAIN_METHOD: [&str; 8] = [
     "solver.elasticity_solver=direct",
     "solver.phase_solver=direct",
     "solver.acceleration=none",
     "loading.search=ramp",
     "loading.tolerance=1e-6",
     "loading.rate_aware=false",
+    "loading.inner_tolerance=fixed",
     "loading.breaking=plain",
 ];
 

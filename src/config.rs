@@ -10,7 +10,9 @@ pub use crate::material::{FractureModel, Lame, PsiForm, Split, SplitMode, Toughn
 pub use crate::mesh::Diagonal;
 pub use crate::problem::{PhaseBoundary, PhaseMass, Support};
 pub use crate::protocols::{Breaking, Search, StartFrom};
-pub use crate::solver::{Acceleration, ElasticitySolver, Irreversibility, PhaseSolver};
+pub use crate::solver::{
+    Acceleration, ElasticitySolver, InnerTolerance, Irreversibility, PhaseSolver,
+};
 pub use crate::thickness::Sampling;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -477,6 +479,8 @@ pub struct LoadingConfig {
     /// The traction ramp's steps also stop only when the contraction's error estimate
     /// change·ρ/(1 − ρ) is below ϵ (MODEL.md, Staggered minimisation).
     pub rate_aware: bool,
+    /// How accurately the iterative linear solves of the traction ramp's steps solve.
+    pub inner_tolerance: InnerTolerance,
     /// How a traction ramp's step iterates once the floe has started to break.
     pub breaking: Breaking,
 }
@@ -493,6 +497,7 @@ impl Default for LoadingConfig {
             search: ramp.search,
             tolerance: None,
             rate_aware: ramp.criteria.rate_aware,
+            inner_tolerance: ramp.criteria.inner,
             breaking: ramp.breaking,
         }
     }

@@ -831,11 +831,7 @@ impl Floe {
         let started = Instant::now();
         self.final_fragments = None;
         let c = &self.config;
-        let criteria = StopCriteria {
-            tolerance: c.solver.tolerance,
-            max_iterations: c.solver.max_iterations,
-            rate_aware: false,
-        };
+        let criteria = StopCriteria::plain(c.solver.tolerance, c.solver.max_iterations);
         let mut warnings = self.setup_warnings.clone();
         let mut settle_steps = Vec::new();
         let mut ramp_timings = None;
@@ -855,6 +851,7 @@ impl Floe {
             let ramp_criteria = StopCriteria {
                 tolerance: l.tolerance.unwrap_or(c.solver.tolerance),
                 rate_aware: l.rate_aware,
+                inner: l.inner_tolerance,
                 ..criteria
             };
             let options = RampOptions {

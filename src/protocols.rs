@@ -244,11 +244,7 @@ impl Default for RampOptions {
             search: Search::Ramp,
             start_from: StartFrom::Continue,
             early_stop: true,
-            criteria: StopCriteria {
-                tolerance: 1e-6,
-                max_iterations: 5000,
-                rate_aware: false,
-            },
+            criteria: StopCriteria::plain(1e-6, 5000),
             fracture: TractionFracture {
                 min_phase: 1e-3,
                 min_displacement: 1.0,

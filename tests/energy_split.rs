@@ -248,11 +248,7 @@ fn homogeneous_ramp(
         step,
         max,
         search: Search::Ramp,
-        criteria: StopCriteria {
-            tolerance: 1e-10,
-            max_iterations: 5000,
-            rate_aware: false,
-        },
+        criteria: StopCriteria::plain(1e-10, 5000),
         ..RampOptions::default()
     };
     protocols::traction_ramp(&mut solver, &probe, &options, |_, _| {}).expect("the ramp")
@@ -400,11 +396,7 @@ fn equibiaxial_strain_damages_as_without_a_split_in_tension_and_never_in_compres
                     }
                 }
                 let mut solver = Staggered::new(problem, SolverOptions::default()).expect("set-up");
-                let criteria = StopCriteria {
-                    tolerance: 1e-12,
-                    max_iterations: 500,
-                    rate_aware: false,
-                };
+                let criteria = StopCriteria::plain(1e-12, 500);
                 let outcome = solver.minimise(criteria, |_| false).expect("minimise");
                 assert!(outcome.converged, "{split:?} {mode:?} {e}");
                 let psi = 2.0 * (material.lambda + material.mu) * e * e;
@@ -449,11 +441,7 @@ fn line_floe_critical(split: Split, mode: SplitMode, sign: f64) -> Option<f64> {
         start: 50e3,
         step: 5e3,
         max: 200e3,
-        criteria: StopCriteria {
-            tolerance: 1e-5,
-            max_iterations: 5000,
-            rate_aware: false,
-        },
+        criteria: StopCriteria::plain(1e-5, 5000),
         ..RampOptions::default()
     };
     // Broken when the crack has run across: min s < 1e-3 and max|u| > 0.1 m (the intact floe

@@ -251,12 +251,31 @@ fn cracking_random_floes_under_tension_reach_the_same_cracks() {
     }
 }
 
-/// The fast ramp: the adaptive search, the ramp's tolerance 1e-4 and the rate-aware stop.
-const FAST_RAMP: [&str; 3] = [
+/// The fast ramp (the ensembles' default, `ENSEMBLE_FAST_RAMP`): the adaptive search, the
+/// ramp's tolerance 1e-4, the rate-aware stop and the adaptive inner tolerance.
+const FAST_RAMP: [&str; 4] = [
     "loading.search=adaptive",
     "loading.tolerance=1e-4",
     "loading.rate_aware=true",
+    "loading.inner_tolerance=adaptive",
 ];
+
+/// The fast ramp with the linear solves to the fixed 1e-3·ϵ.
+const FAST_RAMP_FIXED_INNER: [&str; 4] = [
+    "loading.search=adaptive",
+    "loading.tolerance=1e-4",
+    "loading.rate_aware=true",
+    "loading.inner_tolerance=fixed",
+];
+
+#[test]
+fn the_tests_fast_ramp_is_the_ensembles() {
+    let ensemble: Vec<String> = floecrack::ensemble::ENSEMBLE_FAST_RAMP
+        .iter()
+        .map(|(section, key, value)| format!("{section}.{key}={value}"))
+        .collect();
+    assert_eq!(ensemble, FAST_RAMP);
+}
 
 /// What a set of ramps took, added up over the floes.
 #[derive(Debug, Default, Clone, Copy)]
@@ -336,16 +355,31 @@ fn ramps_agree(
     counts
 }
 
-/// The fast ramp finds the paper ramp's critical loads in fewer load steps.
+/// The fast ramp finds the paper ramp's critical loads in fewer load steps, with the fixed
+/// inner tolerance and with the adaptive one, which needs fewer factorisations.
 fn fast_ramp_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) {
-    let counts = ramps_agree(mesh, seeds, &[(&FAST_RAMP, Search::Adaptive)]);
-    let (plain, fast) = (counts[0], counts[1]);
+    let counts = ramps_agree(
+        mesh,
+        seeds,
+        &[
+            (&FAST_RAMP_FIXED_INNER, Search::Adaptive),
+            (&FAST_RAMP, Search::Adaptive),
+        ],
+    );
+    let (plain, fixed, fast) = (counts[0], counts[1], counts[2]);
     assert!(
-        fast.load_steps < plain.load_steps,
-        "the fast ramp took {} load steps, the plain one {}",
+        fast.load_steps < plain.load_steps && fixed.load_steps < plain.load_steps,
+        "the fast ramp took {} and {} load steps, the plain one {}",
+        fixed.load_steps,
         fast.load_steps,
         plain.load_steps
     );
+    // Measured at 40 × 40 and 200 × 200: about 0.6 and 0.5 of the fixed tolerance's.
+    assert!(
+        (fast.factorisations as f64) < 0.8 * fixed.factorisations as f64,
+        "adaptive inner tolerance {fast:?}, fixed {fixed:?}"
+    );
+    println!("paper ramp {plain:?}\nfixed inner {fixed:?}\nadaptive inner {fast:?}");
 }
 
 /// The accelerated breaking step, alone and with the fast ramp, finds the paper ramp's

@@ -21,11 +21,7 @@ const HEIGHT: f64 = 600.0;
 
 /// Converged to max|Δs| < 1e-10: the homogeneous iterations reach their fixed point in one or
 /// two steps, so this only sets the linear solves' tolerance (1e-13).
-const TIGHT: StopCriteria = StopCriteria {
-    tolerance: 1e-10,
-    max_iterations: 200,
-    rate_aware: false,
-};
+const TIGHT: StopCriteria = StopCriteria::plain(1e-10, 200);
 
 /// How the left edge of the homogeneous floe is loaded at load factor 1.
 #[derive(Clone, Copy)]
@@ -340,11 +336,7 @@ const CYCLE: [f64; 9] = [0.25, 0.5, 0.75, 1.0, 0.0, 0.25, 0.5, 0.75, 1.0];
 
 /// Runs the line floe through [`CYCLE`], each step converged to ϵ = 1e-7 and committed.
 fn cycle_line(irreversibility: Irreversibility, mass: PhaseMass) -> LineCycle {
-    let criteria = StopCriteria {
-        tolerance: 1e-7,
-        max_iterations: 5000,
-        rate_aware: false,
-    };
+    let criteria = StopCriteria::plain(1e-7, 5000);
     let (mut solver, probe) = line_floe(irreversibility, mass);
     let mut previous = solver.phase_field().to_vec();
     let mut out = LineCycle {
@@ -687,11 +679,7 @@ fn a_settled_crack_keeps_the_bound_of_the_last_load_held() {
     // The held state was committed: its bound is its own phase field.
     assert_eq!(held.committed_phase, held.state.s);
     let settle = protocols::SettleOptions {
-        criteria: StopCriteria {
-            tolerance: 1e-6,
-            max_iterations: 5000,
-            rate_aware: false,
-        },
+        criteria: StopCriteria::plain(1e-6, 5000),
         max_steps: 40,
         test: protocols::DisplacementFracture::default(),
         plateau: 0.0,

@@ -127,24 +127,13 @@ fn staggered_iterations_do_not_allocate() {
         let solver = floe.solver_mut();
         // The paper's problem carries the unit traction: the factor is L in N/m.
         solver.set_load_factor(30e3);
-        let criteria = StopCriteria {
-            tolerance: 0.0,
-            max_iterations: 3,
-            rate_aware: false,
-        };
+        let criteria = StopCriteria::plain(0.0, 3);
         // The first factorisations build the ordering and the numeric buffers.
         solver.minimise(criteria, |_| false).unwrap();
         solver.set_load_factor(45e3);
         ALLOCATIONS.store(0, Ordering::Relaxed);
         COUNTING.store(true, Ordering::Relaxed);
-        let outcome = solver.minimise(
-            StopCriteria {
-                tolerance: 0.0,
-                max_iterations: 20,
-                rate_aware: false,
-            },
-            |s| s.phase_range().0 < -10.0,
-        );
+        let outcome = solver.minimise(StopCriteria::plain(0.0, 20), |s| s.phase_range().0 < -10.0);
         solver.commit();
         COUNTING.store(false, Ordering::Relaxed);
         let outcome = outcome.unwrap();

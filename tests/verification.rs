@@ -573,17 +573,10 @@ fn total_potential_never_increases_over_the_accepted_iterates() {
         let mut solver = line_floe(kind, SolverOptions::default());
         let mut pi = Vec::new();
         solver
-            .minimise(
-                StopCriteria {
-                    tolerance: 1e-9,
-                    max_iterations: iterations,
-                    rate_aware: false,
-                },
-                |s| {
-                    pi.push(s.total_potential());
-                    false
-                },
-            )
+            .minimise(StopCriteria::plain(1e-9, iterations), |s| {
+                pi.push(s.total_potential());
+                false
+            })
             .unwrap();
         let timings = solver.timings();
         assert!(

@@ -190,14 +190,17 @@ pub fn ensemble_defaults(given: impl Fn(&str, &str) -> bool) -> Vec<String> {
         .collect()
 }
 
-/// The ramp an ensemble's floes run unless the caller sets these keys: the adaptive search
-/// and ϵ = 1e-4 for the ramp's steps with the rate-aware stop (docs/MODEL.md, Critical
-/// stress; README, Performance). The breaking step stays the paper's: the accelerated one's
-/// early verdict called floes broken that the paper's test lets hold (README, Performance).
-pub const ENSEMBLE_FAST_RAMP: [(&str, &str, &str); 3] = [
+/// The ramp an ensemble's floes run unless the caller sets these keys: the adaptive search,
+/// ϵ = 1e-4 for the ramp's steps with the rate-aware stop, and linear solves as accurate as
+/// each iteration's change needs (docs/MODEL.md, Critical stress and Staggered
+/// minimisation; README, Performance). The breaking step stays the paper's: the accelerated
+/// one's early verdict called floes broken that the paper's test lets hold (README,
+/// Performance).
+pub const ENSEMBLE_FAST_RAMP: [(&str, &str, &str); 4] = [
     ("loading", "search", "adaptive"),
     ("loading", "tolerance", "1e-4"),
     ("loading", "rate_aware", "true"),
+    ("loading", "inner_tolerance", "adaptive"),
 ];
 
 /// The most floes one ensemble holds: its to-do list and its results table are kept in
@@ -557,6 +560,10 @@ mod tests {
         assert_eq!(c.loading.search, Search::Adaptive);
         assert_eq!(c.loading.tolerance, Some(1e-4));
         assert!(c.loading.rate_aware);
+        assert_eq!(
+            c.loading.inner_tolerance,
+            crate::solver::InnerTolerance::Adaptive
+        );
         assert_eq!(c.loading.breaking, Breaking::Plain);
         // The caller's keys win.
         let c = set(&["loading.search=ramp", "loading.breaking=accelerated"]);

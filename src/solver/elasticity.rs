@@ -24,7 +24,7 @@ const LAGGED_MAX_ITERATIONS: usize = 6;
 /// than this fraction since the factorisation; beyond that CG needs so many iterations that
 /// a fresh factor is cheaper (measured on the uniform ramp: 0.1 to 0.3 is best, 1e-3 and
 /// 10 both cost about 20 % more).
-const LAGGED_MAX_DRIFT: f64 = 0.1;
+pub(crate) const LAGGED_MAX_DRIFT: f64 = 0.1;
 
 /// When the lagged factor needed more than this many iterations, the next elasticity solve
 /// refactorises first.
@@ -99,6 +99,9 @@ pub struct ElasticityStep {
     strategy: ElasticitySolver,
     /// The lagged factor took many iterations last time: refactorise before the next solve.
     refactor_next: bool,
+    /// The lagged factor is tried while the degradation has drifted at most this much
+    /// ([`ElasticityStep::set_lagged_drift`]).
+    lagged_drift: f64,
     /// The phase field when the matrix was last factorised.
     s_at_factor: Vec<f64>,
     /// The multigrid cycle (the `multigrid` strategy only), and its first estimate of u
@@ -151,6 +154,7 @@ impl ElasticityStep {
             work: CgWorkspace::new(n),
             strategy,
             refactor_next: false,
+            lagged_drift: LAGGED_MAX_DRIFT,
             s_at_factor: vec![1.0; mesh.node_count()],
             trial: vec![0.0; 2 * mesh.node_count()],
             newton_residuals: Vec::with_capacity(NEWTON_MAX_ITERATIONS),
@@ -182,6 +186,15 @@ impl ElasticityStep {
     /// [`ElasticityStep::newton_residuals`].
     pub fn newton_energies(&self) -> &[f64] {
         &self.newton_energies
+    }
+
+    /// The `reuse` strategy tries the lagged factor while no node's degradation s² + η has
+    /// changed by more than `drift` (relative) since the factorisation; 0.1 unless set,
+    /// which suits linear solves to 1e-3·ϵ (a larger drift makes CG miss its iteration cap
+    /// more often than it saves a factorisation); looser solves converge across larger
+    /// drifts ([`super::InnerTolerance::Adaptive`]).
+    pub fn set_lagged_drift(&mut self, drift: f64) {
+        self.lagged_drift = drift;
     }
 
     /// Replaces the warm start by the free entries of `u`.
@@ -258,7 +271,7 @@ impl ElasticityStep {
         if self.strategy == ElasticitySolver::Reuse
             && self.system.has_factor()
             && !self.refactor_next
-            && self.degradation_drift(s, eta) <= LAGGED_MAX_DRIFT
+            && self.degradation_drift(s, eta) <= self.lagged_drift
         {
             let outcome = conjugate_gradient(
                 &mut self.system,

@@ -258,6 +258,8 @@ pub struct StopCriteria {
     /// of the last two changes, to be below ϵ (never converged while ρ ≥ 1), so that a step
     /// running slowly away is not accepted for a small change.
     pub rate_aware: bool,
+    /// How accurately the iterative linear solves of each iteration solve.
+    pub inner: InnerTolerance,
 }
 
 impl StopCriteria {
@@ -267,9 +269,47 @@ impl StopCriteria {
             tolerance,
             max_iterations,
             rate_aware: false,
+            inner: InnerTolerance::Fixed,
         }
     }
 }
+
+/// The accuracy of the iterative linear solves within a load step (MODEL.md, Staggered
+/// minimisation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InnerTolerance {
+    /// 1e-3·ϵ in every iteration.
+    Fixed,
+    /// From the third iteration on, [`ADAPTIVE_TOLERANCE_FRACTION`] of the last
+    /// max|s − s_prev|, capped at [`ADAPTIVE_TOLERANCE_CAP`] and never below the fixed one;
+    /// and the lagged elasticity factor is tried whatever the softening since it was
+    /// computed ([`crate::solver::elasticity::ElasticityStep::set_lagged_drift`]). The
+    /// first two iterations, which measure the contraction ratio ρ, solve to the fixed
+    /// tolerance.
+    Adaptive,
+}
+
+/// [`InnerTolerance::Adaptive`]: the linear solves' tolerance is this fraction of the last
+/// staggered change. An error δ (relative to max|u|) in u moves the next s by about δ (see
+/// [`LINEAR_TOLERANCE_FRACTION`]), so the iteration's step is perturbed by about 1 % of
+/// itself: an inexact fixed-point iteration whose forcing term keeps its contraction
+/// (measured on the paper's mesh: the same critical loads, the holding steps' iteration
+/// counts within one or two of the fixed tolerance's; 1e-3 saves half as many
+/// factorisations, 3e-2 no more).
+pub const ADAPTIVE_TOLERANCE_FRACTION: f64 = 1e-2;
+
+/// [`InnerTolerance::Adaptive`]'s tolerance at most (relative to max|u|): in a breaking
+/// step, where max|s − s_prev| is of order one, u is still solved to 0.1 %.
+pub const ADAPTIVE_TOLERANCE_CAP: f64 = 1e-3;
+
+/// [`InnerTolerance::Adaptive`] tries the lagged factor while no node's degradation s² + η
+/// has changed by more than this fraction since the factorisation: every softening (a
+/// relative change of s² + η that lowers it is below 1) and any healing short of doubling.
+/// With the loose tolerance the lagged factor converges in a few iterations even across a
+/// running crack's tip (measured on random floes at 200 × 200: half the factorisations of
+/// the fixed drift limit, 0.1, and 4 % less time than 0.5).
+pub const ADAPTIVE_LAGGED_DRIFT: f64 = 1.0;
 
 /// Over-relaxation of a running-away load step (MODEL.md, Critical stress): once
 /// max|s − s_prev| has grown for `after` consecutive iterations, each next iterate is
@@ -777,6 +817,25 @@ impl Staggered {
         mut stop: impl FnMut(&Staggered) -> bool,
     ) -> Result<Outcome, SolverError> {
         self.set_linear_tolerance_for(criteria.tolerance);
+        let fixed_tolerance = self.linear_tolerance;
+        if criteria.inner == InnerTolerance::Adaptive {
+            self.elasticity.set_lagged_drift(ADAPTIVE_LAGGED_DRIFT);
+        }
+        let outcome = self.iterate(criteria, over_relaxation, &mut stop);
+        self.linear_tolerance = fixed_tolerance;
+        self.elasticity
+            .set_lagged_drift(elasticity::LAGGED_MAX_DRIFT);
+        outcome
+    }
+
+    /// The iterations of [`Staggered::minimise_with`].
+    fn iterate(
+        &mut self,
+        criteria: StopCriteria,
+        over_relaxation: Option<OverRelaxation>,
+        stop: &mut impl FnMut(&Staggered) -> bool,
+    ) -> Result<Outcome, SolverError> {
+        let fixed_tolerance = self.linear_tolerance;
         self.s_previous.copy_from_slice(&self.state.s);
         self.growth = Growth::NONE;
         // s_iterate: the free values of the iterate each iteration starts from.
@@ -835,6 +894,10 @@ impl Staggered {
                 change = change.max((now - *prev).abs());
             }
             outcome.max_phase_change = change;
+            if criteria.inner == InnerTolerance::Adaptive && outcome.iterations >= 2 {
+                let loose = (ADAPTIVE_TOLERANCE_FRACTION * change).min(ADAPTIVE_TOLERANCE_CAP);
+                self.linear_tolerance = fixed_tolerance.max(loose);
+            }
             match outcome.iterations {
                 1 => first_change = change,
                 2 if first_change > 0.0 => outcome.contraction = Some(change / first_change),
