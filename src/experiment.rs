@@ -875,7 +875,10 @@ impl Floe {
                 protocols::traction_ramp(&mut self.solver, &self.probe, &options, &mut on_step)?;
             if let (Some(critical), true) = (ramp.critical_load, c.fracture.settle) {
                 let settle_options = SettleOptions {
-                    criteria,
+                    criteria: StopCriteria {
+                        inner: l.inner_tolerance,
+                        ..criteria
+                    },
                     max_steps: SETTLE_MAX_STEPS,
                     test: DisplacementFracture {
                         min_phase: c.fracture.min_phase,

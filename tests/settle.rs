@@ -175,34 +175,7 @@ fn the_plateau_stop_keeps_the_pieces_of_the_converged_crack() {
     let uniform = ["thickness.kind=\"uniform\""];
     let (quick, _) = run_with(true, &uniform);
     let (converged, _) = run_with(true, &[uniform[0], "fracture.settle_plateau=0"]);
-    let count = |v: &Value| v["fragments"]["count"].as_u64().expect("a count");
-    assert_eq!(count(&quick), count(&converged));
-    let numbers = |v: &Value, key: &str| -> Vec<f64> {
-        v["fragments"][key]
-            .as_array()
-            .expect("an array")
-            .iter()
-            .map(|a| {
-                if key == "cracks" {
-                    a["length"].as_f64().expect("a length")
-                } else {
-                    a.as_f64().expect("an area")
-                }
-            })
-            .collect()
-    };
-    for (a, b) in numbers(&quick, "areas")
-        .iter()
-        .zip(numbers(&converged, "areas"))
-    {
-        assert!((a - b).abs() <= 50.0, "{a} against {b}");
-    }
-    for (a, b) in numbers(&quick, "cracks")
-        .iter()
-        .zip(numbers(&converged, "cracks"))
-    {
-        assert!((a - b).abs() <= 5.0, "{a} against {b}");
-    }
+    assert_same_pieces(&quick, &converged);
     let iterations = |v: &Value| -> u64 {
         v["settle"]
             .as_array()
@@ -230,6 +203,63 @@ fn the_plateau_stop_keeps_the_pieces_of_the_converged_crack() {
     // Its surface energy is an open crack's along the crack the pieces report (measured 0.99).
     let length: f64 = numbers(&quick, "cracks").iter().sum();
     assert_open_crack_cost(last["surface_energy"].as_f64().expect("energy"), length);
+}
+
+/// The pieces' areas (key `areas`) or their cracks' lengths (`cracks`) in a summary.
+fn numbers(v: &Value, key: &str) -> Vec<f64> {
+    v["fragments"][key]
+        .as_array()
+        .expect("an array")
+        .iter()
+        .map(|a| {
+            if key == "cracks" {
+                a["length"].as_f64().expect("a length")
+            } else {
+                a.as_f64().expect("an area")
+            }
+        })
+        .collect()
+}
+
+/// The same number of pieces, each area within four triangles (4 × 12.5 m² of the 40 × 40
+/// mesh's 5 m cells) and each crack's length within a cell.
+fn assert_same_pieces(a: &Value, b: &Value) {
+    let count = |v: &Value| v["fragments"]["count"].as_u64().expect("a count");
+    assert_eq!(count(a), count(b));
+    for (x, y) in numbers(a, "areas").iter().zip(numbers(b, "areas")) {
+        assert!((x - y).abs() <= 50.0, "{x} against {y}");
+    }
+    for (x, y) in numbers(a, "cracks").iter().zip(numbers(b, "cracks")) {
+        assert!((x - y).abs() <= 5.0, "{x} against {y}");
+    }
+}
+
+#[test]
+fn the_adaptive_inner_tolerance_settles_the_same_pieces() {
+    // `loading.inner_tolerance = "adaptive"` (the ensembles') solves the ramp's and the
+    // settle's linear systems to 1 % of each iteration's change: the same critical load and
+    // the same pieces as the fixed tolerance, with fewer factorisations (measured on the
+    // paper's uniform floe: 150 → 107, pieces within 25 m²).
+    let uniform = "thickness.kind=\"uniform\"";
+    let (fixed, _) = run_with(true, &[uniform]);
+    let (adaptive, _) = run_with(true, &[uniform, "loading.inner_tolerance=adaptive"]);
+    assert_eq!(fixed["critical_load"], adaptive["critical_load"]);
+    assert!(fixed["critical_load"].is_number());
+    assert_same_pieces(&fixed, &adaptive);
+    // The settle's own factorisations: the run's less its ramp's (the same run unsettled).
+    let factorisations = |v: &Value| {
+        v["timings"]["elasticity_factorizations"]
+            .as_u64()
+            .expect("a count")
+    };
+    let (fixed_ramp, _) = run_with(false, &[uniform]);
+    let (adaptive_ramp, _) = run_with(false, &[uniform, "loading.inner_tolerance=adaptive"]);
+    let settled_fixed = factorisations(&fixed) - factorisations(&fixed_ramp);
+    let settled_adaptive = factorisations(&adaptive) - factorisations(&adaptive_ramp);
+    assert!(
+        settled_adaptive < settled_fixed,
+        "the settle's factorisations: {settled_adaptive} against {settled_fixed}"
+    );
 }
 
 /// The area of the triangles with a node below s = 1/2 per metre of the pieces' cracks, m:

@@ -292,7 +292,7 @@ pub enum InnerTolerance {
 
 /// [`InnerTolerance::Adaptive`]: the linear solves' tolerance is this fraction of the last
 /// staggered change. An error δ (relative to max|u|) in u moves the next s by about δ (see
-/// [`LINEAR_TOLERANCE_FRACTION`]), so the iteration's step is perturbed by about 1 % of
+/// the fixed tolerance), so the iteration's step is perturbed by about 1 % of
 /// itself: an inexact fixed-point iteration whose forcing term keeps its contraction
 /// (measured on the paper's mesh: the same critical loads, the holding steps' iteration
 /// counts within one or two of the fixed tolerance's; 1e-3 saves half as many
