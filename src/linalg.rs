@@ -104,6 +104,10 @@ impl Pattern {
 struct Cholesky {
     factor: Vec<f64>,
     workspace: MemBuffer,
+    /// A single-precision copy of `factor` and a right-hand side for its solves
+    /// ([`SpdSystem::set_single_precision_preconditioner`]); empty when not used.
+    single: Vec<f32>,
+    single_rhs: Vec<f32>,
 }
 
 /// A symmetric matrix stored by its lower triangle in compressed columns, with a reusable
@@ -117,6 +121,8 @@ pub struct SpdSystem {
     /// Whether `factor` holds the factorisation of some earlier values (not necessarily the
     /// current ones: a lagged factor still makes a good preconditioner).
     has_factor: bool,
+    /// Whether [`SpdSystem::precondition`] solves with a single-precision copy of the factor.
+    single_precision: bool,
 }
 
 impl SpdSystem {
@@ -180,6 +186,7 @@ impl SpdSystem {
             pattern,
             cholesky: None,
             has_factor: false,
+            single_precision: false,
         }
     }
 
@@ -210,10 +217,13 @@ impl SpdSystem {
         let req = StackReq::any_of(&[
             symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+            symbolic.solve_in_place_scratch::<f32>(1, Par::Seq),
         ]);
         self.cholesky = Some(Cholesky {
             factor,
             workspace: MemBuffer::new(req),
+            single: Vec::new(),
+            single_rhs: Vec::new(),
         });
         Ok(())
     }
@@ -289,8 +299,75 @@ impl SpdSystem {
                 Default::default(),
             )
             .map_err(|_| LinalgError::NotPositiveDefinite(self.pattern.name))?;
+        cholesky.single.clear();
         self.has_factor = true;
+        if self.single_precision {
+            self.copy_factor_to_single();
+        }
         Ok(())
+    }
+
+    /// Makes the single-precision copy of the factor, unless there is no factor.
+    fn copy_factor_to_single(&mut self) {
+        if let (Some(cholesky), true) = (self.cholesky.as_mut(), self.has_factor) {
+            let Cholesky {
+                factor,
+                single,
+                single_rhs,
+                ..
+            } = cholesky;
+            single.clear();
+            single.extend(factor.iter().map(|&v| v as f32));
+            single_rhs.resize(self.pattern.n, 0.0);
+        }
+    }
+
+    /// With `on`, [`SpdSystem::precondition`] solves with a single-precision copy of each
+    /// later factorisation: half the memory traffic of a triangular solve, for a
+    /// preconditioner whose own error (about 1e-7 relative, times the scaled condition
+    /// number) conjugate gradients corrects like any other.
+    /// The copy is made of the current factor too, if it has none.
+    pub fn set_single_precision_preconditioner(&mut self, on: bool) {
+        self.single_precision = on;
+        if on && self.cholesky.as_ref().is_some_and(|c| c.single.is_empty()) {
+            self.copy_factor_to_single();
+        }
+    }
+
+    /// z ← (L Lᵀ)⁻¹ z with the last factorisation, in single precision when
+    /// [`SpdSystem::set_single_precision_preconditioner`] asked for it and that factorisation
+    /// made the copy, else as [`SpdSystem::solve_in_place`].
+    pub fn precondition(&mut self, z: &mut [f64]) {
+        let single = self.single_precision
+            && self
+                .cholesky
+                .as_ref()
+                .is_some_and(|c| self.has_factor && !c.single.is_empty());
+        if !single {
+            self.solve_in_place(z);
+            return;
+        }
+        let Some(cholesky) = self.cholesky.as_mut() else {
+            unreachable!("checked above");
+        };
+        let Some(Ok(symbolic)) = self.pattern.symbolic.get() else {
+            unreachable!("a factorisation made the symbolic factor");
+        };
+        for (s, &v) in cholesky.single_rhs.iter_mut().zip(z.iter()) {
+            *s = v as f32;
+        }
+        let llt = LltRef::new(symbolic, &cholesky.single);
+        let stack = MemStack::new(&mut cholesky.workspace);
+        let n = z.len();
+        llt.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut cholesky.single_rhs, n, 1),
+            Par::Seq,
+            stack,
+        );
+        for (v, &s) in z.iter_mut().zip(cholesky.single_rhs.iter()) {
+            *v = f64::from(s);
+        }
     }
 
     /// Whether a numeric factorisation has been computed (of the current or earlier values).
@@ -434,7 +511,7 @@ pub fn conjugate_gradient(
         }
         Preconditioner::LastFactor => {
             z.copy_from_slice(r);
-            system.solve_in_place(z);
+            system.precondition(z);
         }
         Preconditioner::Operator(operator) => operator.apply(r, z),
     };
@@ -630,5 +707,55 @@ mod tests {
             &mut work,
         );
         assert!(outcome.converged && outcome.iterations <= 2, "{outcome:?}");
+    }
+
+    #[test]
+    fn a_single_precision_factor_preconditions_to_double_precision_accuracy() {
+        // A grid Laplacian with a small shift (condition number about 4e3).
+        let n = 40;
+        let mut sys = grid_system(n, 1e-3);
+        let x_true: Vec<f64> = (0..n * n).map(|k| (k as f64 * 0.37).cos()).collect();
+        let mut b = vec![0.0; n * n];
+        sys.multiply(&x_true, &mut b);
+        sys.factorize().unwrap();
+        let mut exact = b.clone();
+        sys.solve_in_place(&mut exact);
+        let difference = |a: &[f64], c: &[f64]| {
+            let scale = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            a.iter()
+                .zip(c)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max)
+                / scale
+        };
+        // The copy of the factor made when switched on: its solve is a single-precision one,
+        // off from the double-precision solve by round-off of order 1e-7 times the condition
+        // number, not 1e-16.
+        sys.set_single_precision_preconditioner(true);
+        let mut single = b.clone();
+        sys.precondition(&mut single);
+        let d = difference(&single, &exact);
+        assert!(d > 1e-10 && d < 1e-2, "{d}");
+        // Conjugate gradients correct it to the double-precision tolerance in a few
+        // iterations, also with the copy a refactorisation makes.
+        sys.factorize().unwrap();
+        let mut work = CgWorkspace::new(n * n);
+        let mut x = vec![0.0; n * n];
+        let outcome = conjugate_gradient(
+            &mut sys,
+            &b,
+            &mut x,
+            Preconditioner::LastFactor,
+            1e-12,
+            10,
+            &mut work,
+        );
+        assert!(outcome.converged && outcome.iterations <= 4, "{outcome:?}");
+        assert!(difference(&x, &x_true) < 1e-10);
+        // Switched off, the preconditioner is the double-precision solve again.
+        sys.set_single_precision_preconditioner(false);
+        let mut double = b.clone();
+        sys.precondition(&mut double);
+        assert_eq!(double, exact);
     }
 }

@@ -197,6 +197,13 @@ impl ElasticityStep {
         self.lagged_drift = drift;
     }
 
+    /// With `on`, the lagged factor preconditions CG in single precision
+    /// ([`SpdSystem::set_single_precision_preconditioner`]); the solve right after a
+    /// factorisation stays a double-precision direct solve.
+    pub fn set_single_precision_preconditioner(&mut self, on: bool) {
+        self.system.set_single_precision_preconditioner(on);
+    }
+
     /// Replaces the warm start by the free entries of `u`.
     pub fn warm_start(&mut self, u: &[f64]) {
         self.dofs.gather(u, &mut self.unknowns);

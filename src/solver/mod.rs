@@ -284,7 +284,9 @@ pub enum InnerTolerance {
     /// From the third iteration on, [`ADAPTIVE_TOLERANCE_FRACTION`] of the last
     /// max|s − s_prev|, capped at [`ADAPTIVE_TOLERANCE_CAP`] and never below the fixed one;
     /// and the lagged elasticity factor is tried whatever the softening since it was
-    /// computed ([`crate::solver::elasticity::ElasticityStep::set_lagged_drift`]). The
+    /// computed ([`crate::solver::elasticity::ElasticityStep::set_lagged_drift`]), as a
+    /// single-precision preconditioner
+    /// ([`crate::linalg::SpdSystem::set_single_precision_preconditioner`]). The
     /// first two iterations, which measure the contraction ratio ρ, solve to the fixed
     /// tolerance.
     Adaptive,
@@ -818,13 +820,18 @@ impl Staggered {
     ) -> Result<Outcome, SolverError> {
         self.set_linear_tolerance_for(criteria.tolerance);
         let fixed_tolerance = self.linear_tolerance;
-        if criteria.inner == InnerTolerance::Adaptive {
+        let adaptive = criteria.inner == InnerTolerance::Adaptive;
+        if adaptive {
             self.elasticity.set_lagged_drift(ADAPTIVE_LAGGED_DRIFT);
+            self.elasticity.set_single_precision_preconditioner(true);
         }
         let outcome = self.iterate(criteria, over_relaxation, &mut stop);
         self.linear_tolerance = fixed_tolerance;
-        self.elasticity
-            .set_lagged_drift(elasticity::LAGGED_MAX_DRIFT);
+        if adaptive {
+            self.elasticity
+                .set_lagged_drift(elasticity::LAGGED_MAX_DRIFT);
+            self.elasticity.set_single_precision_preconditioner(false);
+        }
         outcome
     }
 
