@@ -356,14 +356,11 @@ impl SpdSystem {
         for (s, &v) in cholesky.single_rhs.iter_mut().zip(z.iter()) {
             *s = v as f32;
         }
-        let llt = LltRef::new(symbolic, &cholesky.single);
-        let stack = MemStack::new(&mut cholesky.workspace);
-        let n = z.len();
-        llt.solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(&mut cholesky.single_rhs, n, 1),
-            Par::Seq,
-            stack,
+        factor_solve(
+            symbolic,
+            &cholesky.single,
+            &mut cholesky.single_rhs,
+            &mut cholesky.workspace,
         );
         for (v, &s) in z.iter_mut().zip(cholesky.single_rhs.iter()) {
             *v = f64::from(s);
@@ -385,15 +382,7 @@ impl SpdSystem {
         let Some(Ok(symbolic)) = self.pattern.symbolic.get() else {
             unreachable!("a factorisation made the symbolic factor");
         };
-        let llt = LltRef::new(symbolic, &cholesky.factor);
-        let stack = MemStack::new(&mut cholesky.workspace);
-        let n = rhs.len();
-        llt.solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(rhs, n, 1),
-            Par::Seq,
-            stack,
-        );
+        factor_solve(symbolic, &cholesky.factor, rhs, &mut cholesky.workspace);
     }
 
     /// The diagonal of A (the first stored entry of each column of the lower triangle).
@@ -433,6 +422,22 @@ impl SpdSystem {
             }
         }
     }
+}
+
+/// rhs ← (L Lᵀ)⁻¹ rhs with the numeric factor `factor` (in either precision) of `symbolic`.
+fn factor_solve<T: faer::traits::ComplexField>(
+    symbolic: &SymbolicCholesky<usize>,
+    factor: &[T],
+    rhs: &mut [T],
+    workspace: &mut MemBuffer,
+) {
+    let n = rhs.len();
+    LltRef::new(symbolic, factor).solve_in_place_with_conj(
+        Conj::No,
+        MatMut::from_column_major_slice_mut(rhs, n, 1),
+        Par::Seq,
+        MemStack::new(workspace),
+    );
 }
 
 /// Work vectors of the preconditioned conjugate gradient method, owned by the caller so
@@ -696,17 +701,24 @@ mod tests {
         }
         // With the exact factor as preconditioner one iteration suffices.
         sys.factorize().unwrap();
-        let mut x = vec![0.0; n * n];
+        let (_, outcome) = solve_by_last_factor(&mut sys, &b);
+        assert!(outcome.converged && outcome.iterations <= 2, "{outcome:?}");
+    }
+
+    /// CG from zero to 1e-12 (at most 10 iterations) preconditioned by the system's factor.
+    fn solve_by_last_factor(sys: &mut SpdSystem, b: &[f64]) -> (Vec<f64>, CgOutcome) {
+        let mut work = CgWorkspace::new(b.len());
+        let mut x = vec![0.0; b.len()];
         let outcome = conjugate_gradient(
-            &mut sys,
-            &b,
+            sys,
+            b,
             &mut x,
             Preconditioner::LastFactor,
             1e-12,
             10,
             &mut work,
         );
-        assert!(outcome.converged && outcome.iterations <= 2, "{outcome:?}");
+        (x, outcome)
     }
 
     #[test]
@@ -739,17 +751,7 @@ mod tests {
         // Conjugate gradients correct it to the double-precision tolerance in a few
         // iterations, also with the copy a refactorisation makes.
         sys.factorize().unwrap();
-        let mut work = CgWorkspace::new(n * n);
-        let mut x = vec![0.0; n * n];
-        let outcome = conjugate_gradient(
-            &mut sys,
-            &b,
-            &mut x,
-            Preconditioner::LastFactor,
-            1e-12,
-            10,
-            &mut work,
-        );
+        let (x, outcome) = solve_by_last_factor(&mut sys, &b);
         assert!(outcome.converged && outcome.iterations <= 4, "{outcome:?}");
         assert!(difference(&x, &x_true) < 1e-10);
         // Switched off, the preconditioner is the double-precision solve again.

@@ -24,7 +24,15 @@ const LAGGED_MAX_ITERATIONS: usize = 6;
 /// than this fraction since the factorisation; beyond that CG needs so many iterations that
 /// a fresh factor is cheaper (measured on the uniform ramp: 0.1 to 0.3 is best, 1e-3 and
 /// 10 both cost about 20 % more).
-pub(crate) const LAGGED_MAX_DRIFT: f64 = 0.1;
+const LAGGED_MAX_DRIFT: f64 = 0.1;
+
+/// [`ElasticityStep::set_inexact`]: the lagged factor is tried while no node's degradation
+/// s² + η has changed by more than this fraction since the factorisation: every softening (a
+/// relative change of s² + η that lowers it is below 1) and any healing short of doubling.
+/// With the loose tolerance the lagged factor converges in a few iterations even across a
+/// running crack's tip (measured on random floes at 200 × 200: half the factorisations of
+/// the fixed drift limit, 0.1, and 4 % less time than 0.5).
+pub const INEXACT_LAGGED_DRIFT: f64 = 1.0;
 
 /// When the lagged factor needed more than this many iterations, the next elasticity solve
 /// refactorises first.
@@ -100,7 +108,7 @@ pub struct ElasticityStep {
     /// The lagged factor took many iterations last time: refactorise before the next solve.
     refactor_next: bool,
     /// The lagged factor is tried while the degradation has drifted at most this much
-    /// ([`ElasticityStep::set_lagged_drift`]).
+    /// ([`ElasticityStep::set_inexact`]).
     lagged_drift: f64,
     /// The phase field when the matrix was last factorised.
     s_at_factor: Vec<f64>,
@@ -188,19 +196,21 @@ impl ElasticityStep {
         &self.newton_energies
     }
 
-    /// The `reuse` strategy tries the lagged factor while no node's degradation s² + η has
-    /// changed by more than `drift` (relative) since the factorisation; 0.1 unless set,
-    /// which suits linear solves to 1e-3·ϵ (a larger drift makes CG miss its iteration cap
-    /// more often than it saves a factorisation); looser solves converge across larger
-    /// drifts ([`super::InnerTolerance::Adaptive`]).
-    pub fn set_lagged_drift(&mut self, drift: f64) {
-        self.lagged_drift = drift;
-    }
-
-    /// With `on`, the lagged factor preconditions CG in single precision
-    /// ([`SpdSystem::set_single_precision_preconditioner`]); the solve right after a
-    /// factorisation stays a double-precision direct solve.
-    pub fn set_single_precision_preconditioner(&mut self, on: bool) {
+    /// Switches the `reuse` strategy between its two regimes. Off (the default), for linear
+    /// solves to 1e-3·ϵ: the lagged factor is tried while no node's degradation s² + η has
+    /// changed by more than 10 % (relative) since the factorisation (a larger
+    /// drift makes CG miss its iteration cap more often than it saves a factorisation), in
+    /// double precision. On, for the loose solves of [`super::InnerTolerance::Adaptive`],
+    /// which converge across larger drifts: tried up to [`INEXACT_LAGGED_DRIFT`], as a
+    /// single-precision preconditioner
+    /// ([`crate::linalg::SpdSystem::set_single_precision_preconditioner`]). The solve right
+    /// after a factorisation stays a double-precision direct solve either way.
+    pub fn set_inexact(&mut self, on: bool) {
+        self.lagged_drift = if on {
+            INEXACT_LAGGED_DRIFT
+        } else {
+            LAGGED_MAX_DRIFT
+        };
         self.system.set_single_precision_preconditioner(on);
     }
 

@@ -284,9 +284,8 @@ pub enum InnerTolerance {
     /// From the third iteration on, [`ADAPTIVE_TOLERANCE_FRACTION`] of the last
     /// max|s − s_prev|, capped at [`ADAPTIVE_TOLERANCE_CAP`] and never below the fixed one;
     /// and the lagged elasticity factor is tried whatever the softening since it was
-    /// computed ([`crate::solver::elasticity::ElasticityStep::set_lagged_drift`]), as a
-    /// single-precision preconditioner
-    /// ([`crate::linalg::SpdSystem::set_single_precision_preconditioner`]). The
+    /// computed, as a single-precision preconditioner
+    /// ([`crate::solver::elasticity::ElasticityStep::set_inexact`]). The
     /// first two iterations, which measure the contraction ratio ρ, solve to the fixed
     /// tolerance.
     Adaptive,
@@ -304,14 +303,6 @@ pub const ADAPTIVE_TOLERANCE_FRACTION: f64 = 1e-2;
 /// [`InnerTolerance::Adaptive`]'s tolerance at most (relative to max|u|): in a breaking
 /// step, where max|s − s_prev| is of order one, u is still solved to 0.1 %.
 pub const ADAPTIVE_TOLERANCE_CAP: f64 = 1e-3;
-
-/// [`InnerTolerance::Adaptive`] tries the lagged factor while no node's degradation s² + η
-/// has changed by more than this fraction since the factorisation: every softening (a
-/// relative change of s² + η that lowers it is below 1) and any healing short of doubling.
-/// With the loose tolerance the lagged factor converges in a few iterations even across a
-/// running crack's tip (measured on random floes at 200 × 200: half the factorisations of
-/// the fixed drift limit, 0.1, and 4 % less time than 0.5).
-pub const ADAPTIVE_LAGGED_DRIFT: f64 = 1.0;
 
 /// Over-relaxation of a running-away load step (MODEL.md, Critical stress): once
 /// max|s − s_prev| has grown for `after` consecutive iterations, each next iterate is
@@ -821,28 +812,22 @@ impl Staggered {
         self.set_linear_tolerance_for(criteria.tolerance);
         let fixed_tolerance = self.linear_tolerance;
         let adaptive = criteria.inner == InnerTolerance::Adaptive;
-        if adaptive {
-            self.elasticity.set_lagged_drift(ADAPTIVE_LAGGED_DRIFT);
-            self.elasticity.set_single_precision_preconditioner(true);
-        }
-        let outcome = self.iterate(criteria, over_relaxation, &mut stop);
+        self.elasticity.set_inexact(adaptive);
+        let outcome = self.iterate(criteria, over_relaxation, fixed_tolerance, &mut stop);
         self.linear_tolerance = fixed_tolerance;
-        if adaptive {
-            self.elasticity
-                .set_lagged_drift(elasticity::LAGGED_MAX_DRIFT);
-            self.elasticity.set_single_precision_preconditioner(false);
-        }
+        self.elasticity.set_inexact(false);
         outcome
     }
 
-    /// The iterations of [`Staggered::minimise_with`].
+    /// The iterations of [`Staggered::minimise_with`], whose linear solves start at
+    /// `fixed_tolerance` (and, with [`InnerTolerance::Adaptive`], loosen from it).
     fn iterate(
         &mut self,
         criteria: StopCriteria,
         over_relaxation: Option<OverRelaxation>,
+        fixed_tolerance: f64,
         stop: &mut impl FnMut(&Staggered) -> bool,
     ) -> Result<Outcome, SolverError> {
-        let fixed_tolerance = self.linear_tolerance;
         self.s_previous.copy_from_slice(&self.state.s);
         self.growth = Growth::NONE;
         // s_iterate: the free values of the iterate each iteration starts from.
