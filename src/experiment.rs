@@ -1180,8 +1180,8 @@ pub fn available_memory() -> Option<u64> {
 /// 58 MB at 100 × 100 cells, 175 MB at 200 × 200, 658 MB at 400 × 400; the Cholesky factor
 /// of the elasticity system, which grows as n log n, is most of it) by 10 to 45 %; with the
 /// single-precision copy of that factor that `loading.inner_tolerance = "adaptive"` keeps
-/// (half the factor again: the fast ramp's 65 MB at 100 × 100, 208 MB at 200 × 200 on a
-/// random floe, 803 MB at 400 × 400), by 5 to 25 %.
+/// (half the factor again: 65 MB at 100 × 100, 208 MB at 200 × 200 on a random floe's fast
+/// ramp, 803 MB at 400 × 400), by 5 to 25 %.
 pub fn memory_estimate(nodes: u64) -> u64 {
     let n = nodes.max(2) as f64;
     ((20u64 << 20) as f64 + 350.0 * n * n.log2()).min(u64::MAX as f64) as u64

@@ -252,20 +252,19 @@ fn cracking_random_floes_under_tension_reach_the_same_cracks() {
 }
 
 /// The fast ramp (the ensembles' default, `ENSEMBLE_FAST_RAMP`): the adaptive search, the
-/// ramp's tolerance 1e-4, the rate-aware stop and the adaptive inner tolerance.
-const FAST_RAMP: [&str; 4] = [
+/// ramp's tolerance 1e-4 and the rate-aware stop, the linear solves at the fixed 1e-3·ϵ.
+const FAST_RAMP: [&str; 3] = [
+    "loading.search=adaptive",
+    "loading.tolerance=1e-4",
+    "loading.rate_aware=true",
+];
+
+/// The fast ramp with the adaptive inner tolerance (opt-in).
+const FAST_RAMP_ADAPTIVE_INNER: [&str; 4] = [
     "loading.search=adaptive",
     "loading.tolerance=1e-4",
     "loading.rate_aware=true",
     "loading.inner_tolerance=adaptive",
-];
-
-/// The fast ramp with the linear solves to the fixed 1e-3·ϵ.
-const FAST_RAMP_FIXED_INNER: [&str; 4] = [
-    "loading.search=adaptive",
-    "loading.tolerance=1e-4",
-    "loading.rate_aware=true",
-    "loading.inner_tolerance=fixed",
 ];
 
 #[test]
@@ -362,8 +361,8 @@ fn fast_ramp_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) {
         mesh,
         seeds,
         &[
-            (&FAST_RAMP_FIXED_INNER, Search::Adaptive),
             (&FAST_RAMP, Search::Adaptive),
+            (&FAST_RAMP_ADAPTIVE_INNER, Search::Adaptive),
         ],
     );
     let (plain, fixed, fast) = (counts[0], counts[1], counts[2]);
@@ -442,6 +441,28 @@ fn the_fast_ramp_finds_the_plain_ramps_critical_loads_on_fifty_random_floes() {
 #[ignore = "the paper's 5 m cells on 1 km floes: minutes"]
 fn the_fast_ramp_finds_the_plain_ramps_critical_loads_on_the_paper_mesh() {
     fast_ramp_agrees(&PAPER_MESH, 0..50);
+}
+
+#[test]
+#[ignore = "the paper's 5 m cells on a 1 km floe: a minute"]
+fn the_ensembles_fast_ramp_breaks_study_sample_180_where_the_paper_ramp_does() {
+    // Sample 180 of the paper study (ensemble seed 1) holds at 30 kN/m; at 35 kN/m the
+    // paper's ramp sees max|Δs| fall to 2e-4 and then grow by about 4 % per iteration, and
+    // the floe breaks after 64 iterations. A step accepted before the slowly growing mode
+    // shows would put the critical load one step too high: with the adaptive inner
+    // tolerance the fast ramp's 35 kN/m step converged in 14 iterations (min s 0.655) and
+    // the floe broke at 40 kN/m, which is why that tolerance is not the ensembles' default.
+    let floe = [
+        "thickness.kind=dfn",
+        "thickness.seed=1",
+        "thickness.sample=180",
+    ];
+    let paper: Vec<&str> = PAPER_MESH.iter().chain(&floe).copied().collect();
+    let ensembles: Vec<&str> = paper.iter().chain(&FAST_RAMP).copied().collect();
+    let (reference, _, _) = run(&small_floe(&paper));
+    let (report, _, _) = run(&small_floe(&ensembles));
+    assert_eq!(reference.critical_load, Some(35_000.0));
+    assert_eq!(report.critical_load, reference.critical_load);
 }
 
 /// The paper's 1 km floe on its 200 × 200 mesh, with its segment lengths.

@@ -236,7 +236,7 @@ fn assert_same_pieces(a: &Value, b: &Value) {
 
 #[test]
 fn the_adaptive_inner_tolerance_settles_the_same_pieces() {
-    // `loading.inner_tolerance = "adaptive"` (the ensembles') solves the ramp's and the
+    // `loading.inner_tolerance = "adaptive"` (opt-in) solves the ramp's and the
     // settle's linear systems to 1 % of each iteration's change: the same critical load and
     // the same pieces as the fixed tolerance, with fewer factorisations (measured on the
     // paper's uniform floe: 150 → 107, pieces within 25 m²).

@@ -190,17 +190,19 @@ pub fn ensemble_defaults(given: impl Fn(&str, &str) -> bool) -> Vec<String> {
         .collect()
 }
 
-/// The ramp an ensemble's floes run unless the caller sets these keys: the adaptive search,
-/// ϵ = 1e-4 for the ramp's steps with the rate-aware stop, and linear solves as accurate as
-/// each iteration's change needs (docs/MODEL.md, Critical stress and Staggered
-/// minimisation; README, Performance). The breaking step stays the paper's: the accelerated
-/// one's early verdict called floes broken that the paper's test lets hold (README,
-/// Performance).
-pub const ENSEMBLE_FAST_RAMP: [(&str, &str, &str); 4] = [
+/// The ramp an ensemble's floes run unless the caller sets these keys: the adaptive search
+/// and ϵ = 1e-4 for the ramp's steps with the rate-aware stop (docs/MODEL.md, Critical
+/// stress and Staggered minimisation; README, Performance), with the linear solves at the
+/// fixed 1e-3·ϵ. Two faster options stay opt-in because each changed a critical load of
+/// the paper's study (ensemble seed 1): `loading.breaking = "accelerated"`, whose early
+/// verdict called floes broken that the paper's test lets hold (samples 204 and 273), and
+/// `loading.inner_tolerance = "adaptive"`, whose inexact solves let sample 180 settle at
+/// 35 kN/m in a state that the paper's ramp, and the fast ramp with exact solves, see
+/// slowly running away (README, Performance).
+pub const ENSEMBLE_FAST_RAMP: [(&str, &str, &str); 3] = [
     ("loading", "search", "adaptive"),
     ("loading", "tolerance", "1e-4"),
     ("loading", "rate_aware", "true"),
-    ("loading", "inner_tolerance", "adaptive"),
 ];
 
 /// The most floes one ensemble holds: its to-do list and its results table are kept in
