@@ -564,13 +564,21 @@ mod tests {
         assert!(c.loading.rate_aware);
         assert_eq!(
             c.loading.inner_tolerance,
-            crate::solver::InnerTolerance::Adaptive
+            crate::solver::InnerTolerance::Fixed
         );
         assert_eq!(c.loading.breaking, Breaking::Plain);
         // The caller's keys win.
-        let c = set(&["loading.search=ramp", "loading.breaking=accelerated"]);
+        let c = set(&[
+            "loading.search=ramp",
+            "loading.breaking=accelerated",
+            "loading.inner_tolerance=adaptive",
+        ]);
         assert_eq!(c.loading.search, Search::Ramp);
         assert_eq!(c.loading.breaking, Breaking::Accelerated);
+        assert_eq!(
+            c.loading.inner_tolerance,
+            crate::solver::InnerTolerance::Adaptive
+        );
         assert_eq!(
             set(&["loading.tolerance=1e-6"]).loading.tolerance,
             Some(1e-6)
