@@ -300,9 +300,8 @@ impl SpdSystem {
                 Default::default(),
             )
             .map_err(|_| LinalgError::NotPositiveDefinite(self.pattern.name))?;
-        // The single-precision copy, if asked for, is made by the first
-        // [`SpdSystem::precondition`] with this factor: many factorisations are followed by
-        // their direct solve only.
+        // The single-precision copy, if asked for, is made by the first preconditioning
+        // solve with this factor: many factorisations are followed by their direct solve only.
         cholesky.single.clear();
         self.has_factor = true;
         Ok(())

@@ -259,13 +259,8 @@ const FAST_RAMP: [&str; 3] = [
     "loading.rate_aware=true",
 ];
 
-/// The fast ramp with the adaptive inner tolerance (opt-in).
-const FAST_RAMP_ADAPTIVE_INNER: [&str; 4] = [
-    "loading.search=adaptive",
-    "loading.tolerance=1e-4",
-    "loading.rate_aware=true",
-    "loading.inner_tolerance=adaptive",
-];
+/// The opt-in inner tolerance, added to the fast ramp.
+const ADAPTIVE_INNER: &str = "loading.inner_tolerance=adaptive";
 
 #[test]
 fn the_tests_fast_ramp_is_the_ensembles() {
@@ -357,12 +352,13 @@ fn ramps_agree(
 /// The fast ramp finds the paper ramp's critical loads in fewer load steps, with the fixed
 /// inner tolerance and with the adaptive one, which needs fewer factorisations.
 fn fast_ramp_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) {
+    let adaptive: Vec<&str> = FAST_RAMP.iter().copied().chain([ADAPTIVE_INNER]).collect();
     let counts = ramps_agree(
         mesh,
         seeds,
         &[
             (&FAST_RAMP, Search::Adaptive),
-            (&FAST_RAMP_ADAPTIVE_INNER, Search::Adaptive),
+            (&adaptive, Search::Adaptive),
         ],
     );
     let (plain, fixed, fast) = (counts[0], counts[1], counts[2]);
