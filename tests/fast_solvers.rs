@@ -252,14 +252,19 @@ fn cracking_random_floes_under_tension_reach_the_same_cracks() {
 }
 
 /// The fast ramp (the ensembles' default, `ENSEMBLE_FAST_RAMP`): the adaptive search, the
-/// ramp's tolerance 1e-4 and the rate-aware stop, the linear solves at the fixed 1e-3·ϵ.
-const FAST_RAMP: [&str; 3] = [
+/// ramp's tolerance 1e-4 and the rate-aware stop, the linear solves at the fixed 1e-3·ϵ but
+/// in running-away steps (`growing`).
+const FAST_RAMP: [&str; 4] = [
     "loading.search=adaptive",
     "loading.tolerance=1e-4",
     "loading.rate_aware=true",
+    "loading.inner_tolerance=growing",
 ];
 
-/// The opt-in inner tolerance, added to the fast ramp.
+/// The paper's inner tolerance in every iteration, in place of the fast ramp's.
+const FIXED_INNER: &str = "loading.inner_tolerance=fixed";
+
+/// The opt-in inner tolerance, in place of the fast ramp's.
 const ADAPTIVE_INNER: &str = "loading.inner_tolerance=adaptive";
 
 #[test]
@@ -349,32 +354,45 @@ fn ramps_agree(
     counts
 }
 
-/// The fast ramp finds the paper ramp's critical loads in fewer load steps, with the fixed
-/// inner tolerance and with the adaptive one, which needs fewer factorisations.
-fn fast_ramp_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) {
+/// The fast ramp finds the paper ramp's critical loads in fewer load steps, with each inner
+/// tolerance; `growing` (the ensembles') and `adaptive` need fewer factorisations than
+/// `fixed`. Returns the counts of the paper ramp, then of the fast ramp with `growing`,
+/// `fixed` and `adaptive`.
+fn fast_ramp_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) -> [RampCounts; 4] {
+    let fixed: Vec<&str> = FAST_RAMP.iter().copied().chain([FIXED_INNER]).collect();
     let adaptive: Vec<&str> = FAST_RAMP.iter().copied().chain([ADAPTIVE_INNER]).collect();
     let counts = ramps_agree(
         mesh,
         seeds,
         &[
             (&FAST_RAMP, Search::Adaptive),
+            (&fixed, Search::Adaptive),
             (&adaptive, Search::Adaptive),
         ],
     );
-    let (plain, fixed, fast) = (counts[0], counts[1], counts[2]);
-    assert!(
-        fast.load_steps < plain.load_steps && fixed.load_steps < plain.load_steps,
-        "the fast ramp took {} and {} load steps, the plain one {}",
-        fixed.load_steps,
-        fast.load_steps,
-        plain.load_steps
+    let [plain, growing, fixed, adaptive] = [counts[0], counts[1], counts[2], counts[3]];
+    println!(
+        "paper ramp {plain:?}\ngrowing inner {growing:?}\nfixed inner {fixed:?}\nadaptive inner {adaptive:?}"
     );
-    // Measured at 40 × 40 and 200 × 200: about 0.6 and 0.5 of the fixed tolerance's.
+    for fast in [growing, fixed, adaptive] {
+        assert!(
+            fast.load_steps < plain.load_steps,
+            "the fast ramp took {fast:?}, the plain one {plain:?}"
+        );
+    }
+    // The inner tolerance changes no step's load.
+    assert_eq!(growing.load_steps, fixed.load_steps);
+    // Measured at 40 × 40 and 200 × 200: about 0.6 and 0.5 of the fixed tolerance's for
+    // `adaptive`, 0.77 and 0.74 for `growing`, which saves only in running-away steps.
     assert!(
-        (fast.factorisations as f64) < 0.8 * fixed.factorisations as f64,
-        "adaptive inner tolerance {fast:?}, fixed {fixed:?}"
+        (adaptive.factorisations as f64) < 0.8 * fixed.factorisations as f64,
+        "adaptive inner tolerance {adaptive:?}, fixed {fixed:?}"
     );
-    println!("paper ramp {plain:?}\nfixed inner {fixed:?}\nadaptive inner {fast:?}");
+    assert!(
+        (growing.factorisations as f64) < 0.9 * fixed.factorisations as f64,
+        "growing inner tolerance {growing:?}, fixed {fixed:?}"
+    );
+    [plain, growing, fixed, adaptive]
 }
 
 /// The accelerated breaking step, alone and with the fast ramp, finds the paper ramp's
@@ -430,7 +448,9 @@ fn the_accelerated_breaking_step_runs_as_plain_with_irreversibility_or_a_split()
 
 #[test]
 fn the_fast_ramp_finds_the_plain_ramps_critical_loads_on_fifty_random_floes() {
-    fast_ramp_agrees(&[], 100..150);
+    let [_, growing, fixed, _] = fast_ramp_agrees(&[], 100..150);
+    // No holding step of these floes grows, so each runs exactly as with `fixed`.
+    assert_eq!(growing.holding_iterations, fixed.holding_iterations);
 }
 
 #[test]
@@ -447,7 +467,8 @@ fn the_ensembles_fast_ramp_breaks_study_sample_180_where_the_paper_ramp_does() {
     // the floe breaks after 64 iterations. A step accepted before the slowly growing mode
     // shows would put the critical load one step too high: with the adaptive inner
     // tolerance the fast ramp's 35 kN/m step converged in 14 iterations (min s 0.655) and
-    // the floe broke at 40 kN/m, which is why that tolerance is not the ensembles' default.
+    // the floe broke at 40 kN/m, which is why that tolerance is not the ensembles' default;
+    // `growing` solves the decay exactly and loosens only once the mode grows.
     let floe = [
         "thickness.kind=dfn",
         "thickness.seed=1",

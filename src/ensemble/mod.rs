@@ -193,16 +193,18 @@ pub fn ensemble_defaults(given: impl Fn(&str, &str) -> bool) -> Vec<String> {
 /// The ramp an ensemble's floes run unless the caller sets these keys: the adaptive search
 /// and ϵ = 1e-4 for the ramp's steps with the rate-aware stop (docs/MODEL.md, Critical
 /// stress and Staggered minimisation; README, Performance), with the linear solves at the
-/// fixed 1e-3·ϵ. Two faster options stay opt-in because each changed a critical load of
-/// the paper's study (ensemble seed 1): `loading.breaking = "accelerated"`, whose early
-/// verdict called floes broken that the paper's test lets hold (samples 204 and 273), and
+/// fixed 1e-3·ϵ except while a step runs away (`loading.inner_tolerance = "growing"`). Two
+/// faster options stay opt-in because each changed a critical load of the paper's study
+/// (ensemble seed 1): `loading.breaking = "accelerated"`, whose early verdict called floes
+/// broken that the paper's test lets hold (samples 204 and 273), and
 /// `loading.inner_tolerance = "adaptive"`, whose inexact solves let sample 180 settle at
 /// 35 kN/m in a state that the paper's ramp, and the fast ramp with exact solves, see
 /// slowly running away (README, Performance).
-pub const ENSEMBLE_FAST_RAMP: [(&str, &str, &str); 3] = [
+pub const ENSEMBLE_FAST_RAMP: [(&str, &str, &str); 4] = [
     ("loading", "search", "adaptive"),
     ("loading", "tolerance", "1e-4"),
     ("loading", "rate_aware", "true"),
+    ("loading", "inner_tolerance", "growing"),
 ];
 
 /// The most floes one ensemble holds: its to-do list and its results table are kept in
@@ -564,7 +566,7 @@ mod tests {
         assert!(c.loading.rate_aware);
         assert_eq!(
             c.loading.inner_tolerance,
-            crate::solver::InnerTolerance::Fixed
+            crate::solver::InnerTolerance::Growing
         );
         assert_eq!(c.loading.breaking, Breaking::Plain);
         // The caller's keys win.

@@ -200,8 +200,9 @@ impl ElasticityStep {
     /// solves to 1e-3·ϵ: the lagged factor is tried while no node's degradation s² + η has
     /// changed by more than 10 % (relative) since the factorisation (a larger
     /// drift makes CG miss its iteration cap more often than it saves a factorisation), in
-    /// double precision. On, for the loose solves of [`super::InnerTolerance::Adaptive`],
-    /// which converge across larger drifts: tried up to [`INEXACT_LAGGED_DRIFT`], as a
+    /// double precision. On, for the loose solves of [`super::InnerTolerance::Adaptive`]
+    /// (and of [`super::InnerTolerance::Growing`] in a running-away step), which converge
+    /// across larger drifts: tried up to [`INEXACT_LAGGED_DRIFT`], as a
     /// single-precision preconditioner
     /// ([`crate::linalg::SpdSystem::set_single_precision_preconditioner`]). The solve right
     /// after a factorisation stays a double-precision direct solve either way.

@@ -289,7 +289,20 @@ pub enum InnerTolerance {
     /// first two iterations, which measure the contraction ratio ρ, solve to the fixed
     /// tolerance.
     Adaptive,
+    /// [`InnerTolerance::Fixed`] until max|s − s_prev| has grown in
+    /// [`GROWING_LOOSEN_AFTER`] iterations in a row (the step is running away), then
+    /// [`InnerTolerance::Adaptive`]'s loose solves and inexact lagged factor while it keeps
+    /// growing, and the fixed tolerance again from the first iteration whose change
+    /// shrinks. A step whose change never grows (every holding step measured but a few)
+    /// runs exactly as with the fixed tolerance, and the loose solves serve only the
+    /// iterations right after growing changes, not the decay towards a holding state,
+    /// where [`InnerTolerance::Adaptive`]'s accepted one floe of the paper study as holding
+    /// before its slowly growing mode had shown (MODEL.md, Critical stress).
+    Growing,
 }
+
+/// [`InnerTolerance::Growing`]: consecutive growing changes before the solves loosen.
+pub const GROWING_LOOSEN_AFTER: usize = 2;
 
 /// [`InnerTolerance::Adaptive`]: the linear solves' tolerance is this fraction of the last
 /// staggered change. An error δ (relative to max|u|) in u moves the next s by about δ (see
@@ -886,10 +899,6 @@ impl Staggered {
                 change = change.max((now - *prev).abs());
             }
             outcome.max_phase_change = change;
-            if criteria.inner == InnerTolerance::Adaptive && outcome.iterations >= 2 {
-                let loose = (ADAPTIVE_TOLERANCE_FRACTION * change).min(ADAPTIVE_TOLERANCE_CAP);
-                self.linear_tolerance = fixed_tolerance.max(loose);
-            }
             match outcome.iterations {
                 1 => first_change = change,
                 2 if first_change > 0.0 => outcome.contraction = Some(change / first_change),
@@ -902,6 +911,22 @@ impl Staggered {
                 self.growth.longest = self.growth.longest.max(self.growth.iterations);
             } else {
                 self.growth = self.growth.ended();
+            }
+            // The next iteration's linear tolerance.
+            let loose = fixed_tolerance
+                .max((ADAPTIVE_TOLERANCE_FRACTION * change).min(ADAPTIVE_TOLERANCE_CAP));
+            match criteria.inner {
+                InnerTolerance::Fixed => {}
+                InnerTolerance::Adaptive => {
+                    if outcome.iterations >= 2 {
+                        self.linear_tolerance = loose;
+                    }
+                }
+                InnerTolerance::Growing => {
+                    let loosen = self.growth.iterations >= GROWING_LOOSEN_AFTER;
+                    self.linear_tolerance = if loosen { loose } else { fixed_tolerance };
+                    self.elasticity.set_inexact(loosen);
+                }
             }
             if stop(self) {
                 outcome.stopped = true;
