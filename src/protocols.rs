@@ -65,8 +65,9 @@ pub enum Breaking {
     /// Once the step runs away (max|Δs| growing for [`RELAXATION_AFTER`] iterations),
     /// over-relaxed iterates ([`RELAXATION_FACTOR`]); and the floe counts as broken as soon
     /// as it is running away with min s below the test's s* ([`TractionFracture::runaway`]).
-    /// Only with early stopping, the paper's test, `irreversibility = none` and no
-    /// tension–compression split; otherwise it runs as [`Breaking::Plain`].
+    /// Only with early stopping, the paper's test, `irreversibility = none`, no
+    /// tension–compression split and cells at most [`ACCELERATED_MAX_CELL_OVER_LENGTH`] ℓ;
+    /// otherwise it runs as [`Breaking::Plain`].
     Accelerated,
 }
 
@@ -90,6 +91,14 @@ pub const RUNAWAY_ITERATIONS: usize = 3;
 /// a floe breaking through has no equilibrium, and its max|u| grows without bound (the
 /// paper's test waits for 1 m, about 150× the first).
 pub const RUNAWAY_DISPLACEMENT_FACTOR: f64 = 10.0;
+
+/// The coarsest mesh on which [`Breaking::Accelerated`] is used, as cell size over ℓ
+/// ([`crate::mesh::Mesh::cell_size`]): its verdict was checked on meshes of 5 m cells for
+/// ℓ = 1 m (the paper's), and on coarser ones a crack band a cell wide need not cut the
+/// floe's stiffness (s overshoots below 0, and s² + η grows again: on 166 m cells, partly
+/// cracked states hold with more than ten times the first max|u|, so the verdict called
+/// floes broken that the paper's test lets hold). Coarser meshes run as [`Breaking::Plain`].
+pub const ACCELERATED_MAX_CELL_OVER_LENGTH: f64 = 5.0;
 
 /// How each load step starts (MODEL.md, Staggered minimisation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -478,12 +487,14 @@ fn load_step_measured(
     let early = options.early_stop;
     // The accelerated breaking step only where the verdict is all that is used, and where
     // its early verdict was measured right (with a split, cracks that run and then stop in
-    // a holding step are common).
+    // a holding step are common; on coarse meshes, partly cracked states hold).
     let accelerated = options.breaking == Breaking::Accelerated
         && early
         && test.fragments.is_none()
         && solver.options().irreversibility == Irreversibility::None
-        && solver.material().split == Split::None;
+        && solver.material().split == Split::None
+        && solver.mesh().cell_size()
+            <= ACCELERATED_MAX_CELL_OVER_LENGTH * solver.material().length_scale * (1.0 + 1e-9);
     let relaxation = accelerated.then_some(OverRelaxation {
         factor: RELAXATION_FACTOR,
         after: RELAXATION_AFTER,

@@ -367,6 +367,13 @@ fn a_folder_of_another_ensemble_is_refused() {
     // Nothing was mixed in.
     assert_eq!(read(&out.join("results.csv")), results);
 
+    // A copy of the tables without the per-floe records (as docs/paper-study is kept) is
+    // not recomputed into.
+    std::fs::remove_dir_all(out.join("floes")).unwrap();
+    refused(tiny(&[]), "no floes/ folder");
+    assert_eq!(read(&out.join("results.csv")), results);
+    assert!(!out.join("floes").exists());
+
     // A folder with results but no manifest, bad arguments, bad configuration.
     let stray = dir.path().join("stray");
     std::fs::create_dir_all(&stray).unwrap();

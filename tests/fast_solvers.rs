@@ -447,6 +447,40 @@ fn the_accelerated_breaking_step_runs_as_plain_with_irreversibility_or_a_split()
 }
 
 #[test]
+fn the_accelerated_breaking_step_runs_as_plain_on_cells_coarser_than_five_length_scales() {
+    // The paper's 1 km floe on 6 × 6 cells of 166 m (ℓ = 1 m): random floe 1's breaking
+    // step at 75 kN/m runs into a partly cracked state that holds (min s < 0, max|u|
+    // about 15 times the step's first) up to the ramp's 100 kN/m; the early verdict, were
+    // it used, would call it broken at 75.
+    let config = |breaking: Breaking| {
+        let mut c = Config::from_source(&ConfigSource {
+            file: None,
+            overrides: [
+                "fracture.settle=false",
+                "mesh.nx=6",
+                "mesh.ny=6",
+                "thickness.kind=dfn",
+                "thickness.seed=1",
+            ]
+            .iter()
+            .chain(&FAST_RAMP)
+            .map(|s| s.to_string())
+            .collect(),
+        })
+        .expect("valid test configuration");
+        c.loading.breaking = breaking;
+        c
+    };
+    let (reference, _, _) = run(&config(Breaking::Plain));
+    let (report, _, _) = run(&config(Breaking::Accelerated));
+    assert_eq!(reference.critical_load, None, "the coarse floe holds");
+    let iterations = |r: &RunReport| r.steps.iter().map(|s| s.iterations).collect::<Vec<_>>();
+    assert_eq!(iterations(&report), iterations(&reference));
+    assert_eq!(report.critical_load, None);
+    assert_eq!(report.timings.over_relaxed_steps, 0);
+}
+
+#[test]
 fn the_fast_ramp_finds_the_plain_ramps_critical_loads_on_fifty_random_floes() {
     let [_, growing, fixed, _] = fast_ramp_agrees(&[], 100..150);
     // No holding step of these floes grows, so each runs exactly as with `fixed`.

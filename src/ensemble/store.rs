@@ -204,6 +204,17 @@ impl EnsembleDir {
                     dir.join("config.toml").display()
                 )));
             }
+            // A published copy (docs/paper-study keeps the tables, not the records): there is
+            // nothing to continue, and recomputing every floe into it would overwrite the
+            // tables it was kept for.
+            if !floes.exists() && dir.join("results.csv").exists() {
+                return Err(EnsembleError::Mismatch(format!(
+                    "{} holds results.csv but no floes/ folder of per-floe records (a copy of \
+                     an ensemble's tables), so it cannot be continued; use another --out folder \
+                     to repeat the ensemble",
+                    dir.display()
+                )));
+            }
         } else {
             for name in ["floes", "results.csv", "segments.csv"] {
                 if dir.join(name).exists() {
