@@ -253,13 +253,18 @@ fn cracking_random_floes_under_tension_reach_the_same_cracks() {
 
 /// The fast ramp (the ensembles' default, `ENSEMBLE_FAST_RAMP`): the adaptive search, the
 /// ramp's tolerance 1e-4 and the rate-aware stop, the linear solves at the fixed 1e-3·ϵ but
-/// in running-away steps (`growing`).
-const FAST_RAMP: [&str; 4] = [
+/// in running-away steps (`growing`), and the accelerated breaking step.
+const FAST_RAMP: [&str; 5] = [
     "loading.search=adaptive",
     "loading.tolerance=1e-4",
     "loading.rate_aware=true",
     "loading.inner_tolerance=growing",
+    "loading.breaking=accelerated",
 ];
+
+/// The paper's breaking step, in place of the fast ramp's (to compare the inner tolerances
+/// on their own).
+const PLAIN_BREAKING: &str = "loading.breaking=plain";
 
 /// The paper's inner tolerance in every iteration, in place of the fast ramp's.
 const FIXED_INNER: &str = "loading.inner_tolerance=fixed";
@@ -354,34 +359,43 @@ fn ramps_agree(
     counts
 }
 
-/// The fast ramp finds the paper ramp's critical loads in fewer load steps, with each inner
-/// tolerance; `growing` (the ensembles') and `adaptive` need fewer factorisations than
-/// `fixed`. Returns the counts of the paper ramp, then of the fast ramp with `growing`,
+/// The fast ramp finds the paper ramp's critical loads in fewer load steps, as the ensembles
+/// run it and, with the paper's breaking step, with each inner tolerance; `growing` (the
+/// ensembles') and `adaptive` need fewer factorisations than `fixed`, and the accelerated
+/// breaking step fewer than the plain one. Returns the counts of the paper ramp, then of
+/// the fast ramp as the ensembles run it, and with the plain breaking step and `growing`,
 /// `fixed` and `adaptive`.
-fn fast_ramp_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) -> [RampCounts; 4] {
-    let fixed: Vec<&str> = FAST_RAMP.iter().copied().chain([FIXED_INNER]).collect();
-    let adaptive: Vec<&str> = FAST_RAMP.iter().copied().chain([ADAPTIVE_INNER]).collect();
+fn fast_ramp_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) -> [RampCounts; 5] {
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        FAST_RAMP.iter().chain(extra).copied().collect()
+    };
+    let growing = with(&[PLAIN_BREAKING]);
+    let fixed = with(&[PLAIN_BREAKING, FIXED_INNER]);
+    let adaptive = with(&[PLAIN_BREAKING, ADAPTIVE_INNER]);
     let counts = ramps_agree(
         mesh,
         seeds,
         &[
             (&FAST_RAMP, Search::Adaptive),
+            (&growing, Search::Adaptive),
             (&fixed, Search::Adaptive),
             (&adaptive, Search::Adaptive),
         ],
     );
-    let [plain, growing, fixed, adaptive] = [counts[0], counts[1], counts[2], counts[3]];
+    let [plain, ensembles, growing, fixed, adaptive] =
+        [counts[0], counts[1], counts[2], counts[3], counts[4]];
     println!(
-        "paper ramp {plain:?}\ngrowing inner {growing:?}\nfixed inner {fixed:?}\nadaptive inner {adaptive:?}"
+        "paper ramp {plain:?}\nensembles' fast ramp {ensembles:?}\nplain breaking, growing inner {growing:?}\nfixed inner {fixed:?}\nadaptive inner {adaptive:?}"
     );
-    for fast in [growing, fixed, adaptive] {
+    for fast in [ensembles, growing, fixed, adaptive] {
         assert!(
             fast.load_steps < plain.load_steps,
             "the fast ramp took {fast:?}, the plain one {plain:?}"
         );
     }
-    // The inner tolerance changes no step's load.
+    // Neither the inner tolerance nor the breaking step changes a step's load.
     assert_eq!(growing.load_steps, fixed.load_steps);
+    assert_eq!(ensembles.load_steps, growing.load_steps);
     // Measured at 40 × 40 and 200 × 200: about 0.6 and 0.5 of the fixed tolerance's for
     // `adaptive`, 0.77 and 0.74 for `growing`, which saves only in running-away steps.
     assert!(
@@ -392,7 +406,14 @@ fn fast_ramp_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) -> [RampCounts; 
         (growing.factorisations as f64) < 0.9 * fixed.factorisations as f64,
         "growing inner tolerance {growing:?}, fixed {fixed:?}"
     );
-    [plain, growing, fixed, adaptive]
+    // The accelerated breaking step ends breaking steps early.
+    assert!(
+        ensembles.early_verdicts > 0
+            && ensembles.iterations < growing.iterations
+            && ensembles.factorisations < growing.factorisations,
+        "accelerated {ensembles:?}, plain breaking step {growing:?}"
+    );
+    [plain, ensembles, growing, fixed, adaptive]
 }
 
 /// The accelerated breaking step, alone and with the fast ramp, finds the paper ramp's
@@ -400,11 +421,10 @@ fn fast_ramp_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) -> [RampCounts; 
 /// the early verdict and over-relaxed iterates.
 fn accelerated_breaking_agrees(mesh: &[&str], seeds: std::ops::Range<u64>) {
     const ACCELERATED: [&str; 1] = ["loading.breaking=accelerated"];
-    let both: Vec<&str> = FAST_RAMP.iter().chain(&ACCELERATED).copied().collect();
     let counts = ramps_agree(
         mesh,
         seeds,
-        &[(&ACCELERATED, Search::Ramp), (&both, Search::Adaptive)],
+        &[(&ACCELERATED, Search::Ramp), (&FAST_RAMP, Search::Adaptive)],
     );
     let (plain, accelerated, fast) = (counts[0], counts[1], counts[2]);
     assert_eq!(
@@ -482,9 +502,13 @@ fn the_accelerated_breaking_step_runs_as_plain_on_cells_coarser_than_five_length
 
 #[test]
 fn the_fast_ramp_finds_the_plain_ramps_critical_loads_on_fifty_random_floes() {
-    let [_, growing, fixed, _] = fast_ramp_agrees(&[], 100..150);
-    // No holding step of these floes grows, so each runs exactly as with `fixed`.
+    let [_, ensembles, growing, fixed, _] = fast_ramp_agrees(&[], 100..150);
+    // No holding step of these floes grows, so each runs exactly as with `fixed`, and as
+    // with the plain breaking step.
     assert_eq!(growing.holding_iterations, fixed.holding_iterations);
+    assert_eq!(ensembles.holding_iterations, growing.holding_iterations);
+    // Every breaking step of these floes ends on the early verdict (measured on 200 floes).
+    assert_eq!(ensembles.early_verdicts, ensembles.broken, "{ensembles:?}");
 }
 
 #[test]

@@ -193,18 +193,19 @@ pub fn ensemble_defaults(given: impl Fn(&str, &str) -> bool) -> Vec<String> {
 /// The ramp an ensemble's floes run unless the caller sets these keys: the adaptive search
 /// and ϵ = 1e-4 for the ramp's steps with the rate-aware stop (docs/MODEL.md, Critical
 /// stress and Staggered minimisation; README, Performance), with the linear solves at the
-/// fixed 1e-3·ϵ except while a step runs away (`loading.inner_tolerance = "growing"`). Two
-/// faster options stay opt-in because each changed a critical load of the paper's study
-/// (ensemble seed 1): `loading.breaking = "accelerated"`, whose early verdict called floes
-/// broken that the paper's test lets hold (samples 204 and 273), and
-/// `loading.inner_tolerance = "adaptive"`, whose inexact solves let sample 180 settle at
-/// 35 kN/m in a state that the paper's ramp, and the fast ramp with exact solves, see
-/// slowly running away (README, Performance).
-pub const ENSEMBLE_FAST_RAMP: [(&str, &str, &str); 4] = [
+/// fixed 1e-3·ϵ except while a step runs away (`loading.inner_tolerance = "growing"`), and
+/// the accelerated breaking step (`loading.breaking = "accelerated"`: over-relaxed iterates
+/// and the early verdict once a step runs away, on meshes of cells up to 5ℓ), with which
+/// the whole paper study (ensemble seed 1) gave the committed critical loads of all 1000
+/// floes in both columns. `loading.inner_tolerance = "adaptive"` stays opt-in: its inexact
+/// solves let sample 180 settle at 35 kN/m in a state that the paper's ramp, and the fast
+/// ramp with exact solves, see slowly running away (README, Performance).
+pub const ENSEMBLE_FAST_RAMP: [(&str, &str, &str); 5] = [
     ("loading", "search", "adaptive"),
     ("loading", "tolerance", "1e-4"),
     ("loading", "rate_aware", "true"),
     ("loading", "inner_tolerance", "growing"),
+    ("loading", "breaking", "accelerated"),
 ];
 
 /// The most floes one ensemble holds: its to-do list and its results table are kept in
@@ -568,15 +569,15 @@ mod tests {
             c.loading.inner_tolerance,
             crate::solver::InnerTolerance::Growing
         );
-        assert_eq!(c.loading.breaking, Breaking::Plain);
+        assert_eq!(c.loading.breaking, Breaking::Accelerated);
         // The caller's keys win.
         let c = set(&[
             "loading.search=ramp",
-            "loading.breaking=accelerated",
+            "loading.breaking=plain",
             "loading.inner_tolerance=adaptive",
         ]);
         assert_eq!(c.loading.search, Search::Ramp);
-        assert_eq!(c.loading.breaking, Breaking::Accelerated);
+        assert_eq!(c.loading.breaking, Breaking::Plain);
         assert_eq!(
             c.loading.inner_tolerance,
             crate::solver::InnerTolerance::Adaptive
