@@ -262,6 +262,38 @@ fn the_adaptive_inner_tolerance_settles_the_same_pieces() {
     );
 }
 
+#[test]
+fn the_ensembles_inner_tolerance_and_breaking_step_settle_the_same_pieces() {
+    // An ensemble run with `--set fracture.settle=true` settles with the ensembles' ramp:
+    // `growing` solves loosely only while a step's change grows, and the accelerated
+    // breaking step ends the runaway early, but the settled crack starts from the state
+    // that held, so the critical load and the pieces are those of the paper's ramp.
+    let uniform = "thickness.kind=\"uniform\"";
+    let (fixed, _) = run_with(true, &[uniform]);
+    assert!(fixed["critical_load"].is_number());
+    for extra in [
+        &["loading.inner_tolerance=growing"][..],
+        &[
+            "loading.inner_tolerance=growing",
+            "loading.breaking=accelerated",
+        ],
+        // The whole fast ramp of an ensemble.
+        &[
+            "loading.search=adaptive",
+            "loading.tolerance=1e-4",
+            "loading.rate_aware=true",
+            "loading.inner_tolerance=growing",
+            "loading.breaking=accelerated",
+        ],
+    ] {
+        let mut keys = vec![uniform];
+        keys.extend_from_slice(extra);
+        let (fast, _) = run_with(true, &keys);
+        assert_eq!(fixed["critical_load"], fast["critical_load"], "{extra:?}");
+        assert_same_pieces(&fixed, &fast);
+    }
+}
+
 /// The area of the triangles with a node below s = 1/2 per metre of the pieces' cracks, m:
 /// the width of the crack band, for (settle) true and false, on the uniform 200 m floe.
 fn band_width(settle: bool) -> f64 {
