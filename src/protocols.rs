@@ -196,7 +196,7 @@ impl TractionFracture {
     }
 
     /// Whether the solver's state has broken.
-    pub fn holds(&self, solver: &Staggered) -> bool {
+    pub fn broken(&self, solver: &Staggered) -> bool {
         match &self.fragments {
             None => {
                 solver.phase_range().0 < self.min_phase
@@ -500,9 +500,9 @@ fn load_step_measured(
         after: RELAXATION_AFTER,
     });
     let outcome = solver.minimise_with(options.criteria, relaxation, |s| {
-        early && (test.holds(s) || (accelerated && test.runaway(s)))
+        early && (test.broken(s) || (accelerated && test.runaway(s)))
     })?;
-    let fractured = test.holds(solver) || (accelerated && test.runaway(solver));
+    let fractured = test.broken(solver) || (accelerated && test.runaway(solver));
     let reaction = post::elastic_force(solver.discretisation(), solver.state(), probe);
     Ok((
         StepRecord::of(solver, Some(load), &outcome, reaction, fractured, started),
