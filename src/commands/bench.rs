@@ -87,7 +87,13 @@ fn print_case(label: &str, r: &CaseBench) {
             .unwrap_or_default(),
         r.iterations,
         if r.load_steps > 0 {
-            format!(" in {} load steps", r.load_steps)
+            // One floe at a time: the staggered iteration's mean cost over the whole run
+            // (the per-iteration target's measure; the mesh table's is one ramp step's).
+            format!(
+                " in {} load steps ({:.3} s per iteration)",
+                r.load_steps,
+                r.cpu_seconds.unwrap_or(r.seconds) / r.iterations.max(1) as f64
+            )
         } else {
             String::new()
         },
