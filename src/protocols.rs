@@ -89,7 +89,9 @@ pub const RUNAWAY_ITERATIONS: usize = 3;
 /// (sample 273 at 30 kN/m) and 1.003× over a slowly drifting one with min s < 0
 /// (sample 204 at 25 kN/m), both with max|Δs| growing for 8 and 28 iterations in a row;
 /// a floe breaking through has no equilibrium, and its max|u| grows without bound (the
-/// paper's test waits for 1 m, about 150× the first).
+/// paper's test waits for 1 m, about 150× the first). Over every iteration of the paper
+/// study's holding steps on the ensembles' default path, max|u| rose up to 2.35× while the
+/// verdict's other conditions held (MODEL.md): a factor of 2 would have misjudged a floe.
 pub const RUNAWAY_DISPLACEMENT_FACTOR: f64 = 10.0;
 
 /// The coarsest mesh on which [`Breaking::Accelerated`] is used, as cell size over ℓ
