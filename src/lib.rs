@@ -19,13 +19,13 @@
 //! The load is the unit traction 1 N/m, so the load factor is the traction L in N/m.
 //!
 //! ```
-//! use floecrack::material::Material;
+//! use floecrack::physics::material::Material;
 //! use floecrack::mesh::{Diagonal, Mesh};
 //! use floecrack::post;
 //! use floecrack::problem::{Component, Dirichlet, Load, Problem};
 //! use floecrack::protocols::{self, RampOptions};
 //! use floecrack::solver::{SolverOptions, Staggered};
-//! use floecrack::thickness::Thickness;
+//! use floecrack::physics::thickness::Thickness;
 //!
 //! let mesh = Mesh::rectangle(1000.0, 1000.0, 20, 20, Diagonal::Right);
 //! let left = mesh.patch_nodes("left").expect("the structured mesh names its sides");
@@ -47,28 +47,17 @@
 /// The crate's version (`floecrack --version`, `summary.json`, `floecrack.__version__`).
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
-pub mod bench;
-pub mod config;
-pub mod ensemble;
-pub mod experiment;
+// The levels, lowest first: a module uses only the levels above it in this list
+// (tests/layering.rs checks it).
 pub mod fem;
-pub mod fields;
-pub mod figures;
-pub mod gallery;
 pub mod geometry;
-pub mod grid;
-pub mod input;
+pub mod io;
 pub mod linalg;
-pub mod material;
 pub mod mesh;
-pub mod output;
+pub mod physics;
 pub mod plot;
 pub mod post;
 pub mod problem;
 pub mod protocols;
-pub mod record;
-pub mod report;
 pub mod solver;
-pub mod stats;
-pub mod thickness;
-pub mod vtu;
+pub mod study;

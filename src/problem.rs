@@ -6,8 +6,8 @@
 //! ```
 //! use floecrack::mesh::{Diagonal, Mesh};
 //! use floecrack::problem::{Component, Dirichlet, Load, Problem};
-//! use floecrack::material::Material;
-//! use floecrack::thickness::Thickness;
+//! use floecrack::physics::material::Material;
+//! use floecrack::physics::thickness::Thickness;
 //!
 //! let mesh = Mesh::rectangle(100.0, 50.0, 10, 5, Diagonal::Right);
 //! let problem = Problem::new(mesh, Thickness::uniform(1.0), Material::default())
@@ -16,9 +16,9 @@
 //! assert!(problem.validate().is_ok());
 //! ```
 
-use crate::material::Material;
 use crate::mesh::Mesh;
-use crate::thickness::Thickness;
+use crate::physics::material::Material;
+use crate::physics::thickness::Thickness;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 

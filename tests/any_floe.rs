@@ -6,13 +6,13 @@ mod common;
 
 use common::floecrack;
 use floecrack::geometry::Polygon;
-use floecrack::material::Material;
 use floecrack::mesh::{Mesh, Patch};
 use floecrack::mesh::{MeshOptions, RefinementZone};
+use floecrack::physics::material::Material;
+use floecrack::physics::thickness::Thickness;
 use floecrack::post;
 use floecrack::problem::{Load, Problem, Support};
 use floecrack::solver::{SolverOptions, Staggered};
-use floecrack::thickness::Thickness;
 use serde_json::Value;
 use std::f64::consts::PI;
 
@@ -216,7 +216,7 @@ fn turned_floe(angle_deg: f64, shift: [f64; 2]) -> (Option<f64>, Vec<f64>, Vec<[
         Vec::new(),
     )
     .expect("a rectangle");
-    let segment = floecrack::thickness::Segment {
+    let segment = floecrack::physics::thickness::Segment {
         a: [150.0, -10.0],
         b: [140.0, 110.0],
         height: 0.3,
@@ -231,8 +231,8 @@ fn turned_floe(angle_deg: f64, shift: [f64; 2]) -> (Option<f64>, Vec<f64>, Vec<[
     let nodes: Vec<[f64; 2]> = base.nodes().iter().map(|&p| turn(p)).collect();
     let patches: Vec<Patch> = base.patches().to_vec();
     let mesh = Mesh::new(nodes.clone(), base.triangles().to_vec(), patches).expect("moved");
-    let mut field = floecrack::thickness::ThicknessField::uniform(1.0);
-    field.segments.push(floecrack::thickness::Segment {
+    let mut field = floecrack::physics::thickness::ThicknessField::uniform(1.0);
+    field.segments.push(floecrack::physics::thickness::Segment {
         a: turn(segment.a),
         b: turn(segment.b),
         height: segment.height,
@@ -326,15 +326,15 @@ fn a_graded_delaunay_rectangle_agrees_with_the_paper_mesh() {
 
 #[test]
 fn the_coarse_structured_mesh_triggers_the_resolution_warning() {
-    let mut c = floecrack::config::Config::default();
-    c.thickness.kind = floecrack::config::ThicknessKind::Line;
+    let mut c = floecrack::io::config::Config::default();
+    c.thickness.kind = floecrack::io::config::ThicknessKind::Line;
     c.resolve();
     for (n, warns) in [(100, true), (200, false)] {
         c.mesh.nx = n;
         c.mesh.ny = n;
         let mesh = Mesh::rectangle(1000.0, 1000.0, n, n, floecrack::mesh::Diagonal::Right);
-        let field = floecrack::experiment::thickness_field(&c);
-        let w = floecrack::experiment::resolution_warnings(&mesh, &field, &c);
+        let field = floecrack::study::experiment::thickness_field(&c);
+        let w = floecrack::study::experiment::resolution_warnings(&mesh, &field, &c);
         assert_eq!(!w.is_empty(), warns, "{n} × {n}: {w:?}");
         if warns {
             assert!(w[0].contains("10 m"), "{}", w[0]);
@@ -509,8 +509,8 @@ fn a_scaled_displacement_follows_the_load_factor() {
 /// returns that force (MN) and the node of min s then, or `None` when s stays above ½ up to
 /// 40 MN (or its iteration cycles there: at most 500 staggered iterations a probe).
 fn disc_damage_onset(width: f64, split: &str, mode: &str) -> Option<(f64, [f64; 2])> {
-    use floecrack::config::{Config, ConfigSource};
-    use floecrack::experiment::Floe;
+    use floecrack::io::config::{Config, ConfigSource};
+    use floecrack::study::experiment::Floe;
     let outline: Vec<String> = (0..96)
         .map(|k| {
             let t = 2.0 * PI * k as f64 / 96.0;

@@ -5,16 +5,16 @@
 mod common;
 
 use common::floecrack;
-use floecrack::config::{
+use floecrack::io::config::{
     Config, LoadingKind, PhaseBoundary, RightEdge, Split, SplitMode, ThicknessKind,
 };
-use floecrack::experiment::paper_problem;
-use floecrack::material::Material;
 use floecrack::mesh::{Diagonal, Mesh};
+use floecrack::physics::material::Material;
+use floecrack::physics::thickness::Thickness;
 use floecrack::problem::{Component, Dirichlet, Load, ModelOptions, PhaseMass, Problem};
 use floecrack::protocols::{self, RampOptions, Search};
 use floecrack::solver::{SolverOptions, Staggered, StopCriteria};
-use floecrack::thickness::Thickness;
+use floecrack::study::experiment::paper_problem;
 
 /// The 200 m floe on 10 m cells with a 0.2 m line, sheared (u2 = D̄ on the left edge, the
 /// right edge clamped: principal strains of both signs everywhere), with `split` in `mode`.

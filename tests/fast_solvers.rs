@@ -2,13 +2,13 @@
 //! must reach the same states and the same critical loads as the paper's plain method:
 //! direct solves, plain staggered iteration, the full ramp.
 
-use floecrack::config::{
+use floecrack::io::config::{
     Acceleration, Breaking, Config, ConfigSource, ElasticitySolver, LoadingKind, PhaseSolver,
     Search,
 };
-use floecrack::experiment::{Floe, FloeData, RunReport, SharedSetup, paper_problem};
 use floecrack::protocols::{self, RampOptions};
 use floecrack::solver::{SolverOptions, Staggered};
+use floecrack::study::experiment::{Floe, FloeData, RunReport, SharedSetup, paper_problem};
 
 /// A 200 m floe on 40 × 40 cells of 5 m (the paper's resolution), with `overrides`; its
 /// crack is not settled (these tests compare critical loads and ramp states, which the
@@ -274,7 +274,7 @@ const ADAPTIVE_INNER: &str = "loading.inner_tolerance=adaptive";
 
 #[test]
 fn the_tests_fast_ramp_is_the_ensembles() {
-    let ensemble: Vec<String> = floecrack::ensemble::ENSEMBLE_FAST_RAMP
+    let ensemble: Vec<String> = floecrack::study::ensemble::ENSEMBLE_FAST_RAMP
         .iter()
         .map(|(section, key, value)| format!("{section}.{key}={value}"))
         .collect();
@@ -720,7 +720,7 @@ fn accelerated_agrees_on_ensemble_floe(sample: u64, start: f64, max: f64) {
             format!("loading.breaking={breaking}"),
         ]
         .into();
-        let c = floecrack::ensemble::ensemble_config(None, &sets).expect("configuration");
+        let c = floecrack::study::ensemble::ensemble_config(None, &sets).expect("configuration");
         let mut floe = Floe::new(&c).expect("set-up");
         floe.run(|_, _| {}).expect("run").critical_load
     };

@@ -2,12 +2,12 @@
 //! torque by the rigid-body acceleration, three pinned dofs remove the rigid motions, and
 //! their reactions vanish, so the pins do not load the floe (MODEL.md, Free floes).
 
-use floecrack::material::Material;
 use floecrack::mesh::{Diagonal, Mesh};
+use floecrack::physics::material::Material;
+use floecrack::physics::thickness::Thickness;
 use floecrack::post;
 use floecrack::problem::{Component, Dirichlet, Load, Problem, Support};
 use floecrack::solver::{SolverOptions, Staggered};
-use floecrack::thickness::Thickness;
 
 fn rectangle() -> Mesh {
     Mesh::rectangle(200.0, 100.0, 20, 10, Diagonal::Right)

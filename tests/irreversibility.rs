@@ -3,18 +3,18 @@
 //! right edge, natural phase condition: the discrete state is exactly homogeneous on any
 //! mesh, so a coarse one suffices), and a thin-line floe loaded, unloaded and reloaded.
 
-use floecrack::config::{
+use floecrack::io::config::{
     Config, Diagonal, FractureModel, Irreversibility, LoadingKind, PhaseBoundary, RightEdge,
     ThicknessKind, ToughnessScaling,
 };
-use floecrack::experiment::{Floe, paper_problem};
-use floecrack::material::Material;
 use floecrack::mesh::Mesh;
+use floecrack::physics::material::Material;
+use floecrack::physics::thickness::Thickness;
 use floecrack::post;
 use floecrack::problem::{Component, Dirichlet, Load, ModelOptions, PhaseMass, Problem};
 use floecrack::protocols::{self, RampOptions, Search};
 use floecrack::solver::{SolverOptions, Staggered, StopCriteria};
-use floecrack::thickness::Thickness;
+use floecrack::study::experiment::{Floe, paper_problem};
 
 const WIDTH: f64 = 1000.0;
 const HEIGHT: f64 = 600.0;

@@ -21,8 +21,8 @@ const NUMERICS: [&str; 12] = [
 ];
 
 const FORBIDDEN: [&str; 6] = [
-    "crate::config",
-    "crate::experiment",
+    "crate::io::config",
+    "crate::study::experiment",
     "toml::",
     "plotters",
     "rayon",

@@ -1,9 +1,9 @@
 //! The staggered loop allocates nothing: every buffer, the sparsity patterns and the
 //! symbolic factors are made before it (STYLE.md; the "no allocation in that loop").
 
-use floecrack::config::{Config, ElasticitySolver, PhaseSolver, Split, SplitMode};
-use floecrack::experiment::Floe;
+use floecrack::io::config::{Config, ElasticitySolver, PhaseSolver, Split, SplitMode};
 use floecrack::solver::StopCriteria;
+use floecrack::study::experiment::Floe;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -40,7 +40,7 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn staggered_iterations_do_not_allocate() {
     use FractureModel::{At1, At2};
-    use floecrack::config::{FractureModel, Irreversibility};
+    use floecrack::io::config::{FractureModel, Irreversibility};
     // The fast and the plain solvers, the bound-constrained (AT1 with the bound) and history
     // phase steps with a commit, and the tension–compression split: the full mode's Newton
     // solve and the hybrid reset use buffers made with the solver; multigrid refills its
@@ -115,7 +115,7 @@ fn staggered_iterations_do_not_allocate() {
         let mut c = Config::default();
         c.mesh.nx = 30;
         c.mesh.ny = 30;
-        c.thickness.kind = floecrack::config::ThicknessKind::Dfn;
+        c.thickness.kind = floecrack::io::config::ThicknessKind::Dfn;
         c.solver.elasticity_solver = elasticity;
         c.solver.phase_solver = phase;
         c.material.model = model;

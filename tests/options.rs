@@ -6,8 +6,8 @@
 mod common;
 
 use common::SMALL_RAMP;
-use floecrack::config::{Config, ConfigSource};
-use floecrack::experiment::{Floe, RunReport};
+use floecrack::io::config::{Config, ConfigSource};
+use floecrack::study::experiment::{Floe, RunReport};
 
 /// The small random floe of the CLI tests (`SMALL_RAMP`: 20 × 20 cells, seed 3, 10 kN/m
 /// steps) with `extra` settings, run to its critical load.

@@ -2,7 +2,7 @@
 //! look at: the PNG pictures, the per-step VTU series and its PVD collection, the gallery;
 //! and the exit status and message of the gallery's bad input.
 
-use floecrack::figures::{phase_colour, thickness_colour};
+use floecrack::plot::figures::{phase_colour, thickness_colour};
 use serde_json::Value;
 use std::path::Path;
 use std::process::Output;

@@ -3,8 +3,8 @@
 //! field (MODEL.md; the authors' FEniCS implementation gives 60 kN/m). The ramp's 5 kN/m
 //! steps make these exact values, not approximations.
 
-use floecrack::config::{Config, PsiForm};
-use floecrack::experiment::Floe;
+use floecrack::io::config::{Config, PsiForm};
+use floecrack::study::experiment::Floe;
 
 fn critical_load(psi: PsiForm) -> Option<f64> {
     let mut c = Config::default();

@@ -14,8 +14,8 @@
 //! The `#[ignore]`d tests run the same checks on the paper's floe (seconds to minutes each):
 //! `cargo test --release --test paper_observations -- --ignored`.
 
-use floecrack::config::{Config, ConfigSource};
-use floecrack::experiment::{Floe, RunReport};
+use floecrack::io::config::{Config, ConfigSource};
+use floecrack::study::experiment::{Floe, RunReport};
 use rayon::prelude::*;
 
 /// A floe size and the displacements that go with it.

@@ -7,7 +7,7 @@
 //! The number of cases is small enough for CI (about a minute in all); for a longer search,
 //! `FLOECRACK_PROPTEST_CASES=2000 cargo test --release --test properties`.
 
-use floecrack::config::{Config, ConfigSource};
+use floecrack::io::config::{Config, ConfigSource};
 use proptest::prelude::*;
 use std::path::Path;
 use std::process::Output;

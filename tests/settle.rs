@@ -297,14 +297,14 @@ fn the_ensembles_inner_tolerance_and_breaking_step_settle_the_same_pieces() {
 /// The area of the triangles with a node below s = 1/2 per metre of the pieces' cracks, m:
 /// the width of the crack band, for (settle) true and false, on the uniform 200 m floe.
 fn band_width(settle: bool) -> f64 {
-    let mut c = floecrack::config::Config::default();
+    let mut c = floecrack::io::config::Config::default();
     c.floe.width = 200.0;
     c.floe.height = 200.0;
     c.mesh.nx = 40;
     c.mesh.ny = 40;
     c.fracture.settle = settle;
     c.resolve();
-    let mut floe = floecrack::experiment::Floe::new(&c).expect("set-up");
+    let mut floe = floecrack::study::experiment::Floe::new(&c).expect("set-up");
     let report = floe.run(|_, _| {}).expect("run");
     let length: f64 = report.fragments.cracks.iter().map(|c| c.length).sum();
     let mesh = floe.solver().mesh();

@@ -3,12 +3,12 @@
 //! laws that hold whatever the mesh: global equilibrium of forces and moments, and
 //! independence of the triangles' orientation.
 
-use floecrack::material::Material;
 use floecrack::mesh::{Mesh, MeshError, Patch};
+use floecrack::physics::material::Material;
+use floecrack::physics::thickness::Thickness;
 use floecrack::post;
 use floecrack::problem::{Component, Dirichlet, Load, Problem, Traction};
 use floecrack::solver::{SolverOptions, Staggered};
-use floecrack::thickness::Thickness;
 use std::sync::Arc;
 
 /// An L-shaped floe: [0, 40] × [0, 20] with [0, 20] × [20, 40] on top, 2 m squares each split

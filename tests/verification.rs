@@ -1,17 +1,17 @@
 //! Verification of the solver against exact solutions and theory (MODEL.md, Reference values).
 //! Each tolerance is argued where it is asserted.
 
-use floecrack::config::{
+use floecrack::fem::{QUADRATURE, body_force_loads};
+use floecrack::io::config::{
     Config, Diagonal, Lame, LoadingKind, MaterialConfig, PhaseBoundary, RightEdge, SegmentConfig,
     ThicknessKind,
 };
-use floecrack::experiment::{Floe, network, paper_problem};
-use floecrack::fem::{QUADRATURE, body_force_loads};
-use floecrack::material::Material;
 use floecrack::mesh::Mesh;
+use floecrack::physics::material::Material;
+use floecrack::physics::thickness::{Thickness, ThicknessField};
 use floecrack::problem::{Component, Dirichlet, ModelOptions, PhaseMass, Problem};
 use floecrack::solver::{SolverOptions, Staggered, StopCriteria};
-use floecrack::thickness::{Thickness, ThicknessField};
+use floecrack::study::experiment::{Floe, network, paper_problem};
 
 /// A solver for `mesh` with the displacement dofs `fixed_dofs` and the phase-field nodes
 /// `fixed_nodes` held at the given values (natural phase condition elsewhere), consistent

@@ -3,14 +3,14 @@
 //! (`python/floecrack/__init__.py`) builds the dicts (rectangles, polygons, loads) and wraps
 //! these functions in documented classes; everything numerical is the floecrack crate's.
 
-use floecrack::config::{Config, ConfigError, ConfigSource};
-use floecrack::ensemble;
-use floecrack::experiment::{self, Floe, FloeData, RunReport};
+use floecrack::io::config::{Config, ConfigError, ConfigSource};
+use floecrack::io::output::{self, Summary};
 use floecrack::mesh::{Mesh, Patch};
-use floecrack::output::{self, Summary};
 use floecrack::post::{self, fragments};
-use floecrack::record;
 use floecrack::solver::{Cancel, SolverError};
+use floecrack::study::ensemble;
+use floecrack::study::experiment::{self, Floe, FloeData, RunReport};
+use floecrack::study::record;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;

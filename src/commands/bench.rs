@@ -2,11 +2,11 @@
 //! optionally beside the paper's plain method measured in the same run.
 
 use super::Failure;
-use floecrack::bench::{
+use floecrack::io::config::{Config, ConfigSource};
+use floecrack::io::output::write_atomic;
+use floecrack::study::bench::{
     Case, CaseBench, MeshBench, PLAIN_METHOD, bench_case, bench_mesh, case_config,
 };
-use floecrack::config::{Config, ConfigSource};
-use floecrack::output::write_atomic;
 use std::path::PathBuf;
 
 /// Arguments of `floecrack bench`.

@@ -1,8 +1,8 @@
 //! `floecrack ensemble`: many random floes in parallel into a resumable results folder.
 
 use super::{Failure, jobs_or_cores};
-use floecrack::ensemble::{self, Ensemble, Progress, Shard, Variant};
-use floecrack::stats;
+use floecrack::study::ensemble::{self, Ensemble, Progress, Shard, Variant};
+use floecrack::study::stats;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
@@ -72,7 +72,7 @@ pub fn run(args: EnsembleArgs) -> Result<(), Failure> {
         .map(|VariantArg::MostVertical| Variant::MostVertical);
     let ensemble = Ensemble::new(config, args.seed, args.samples, variant, shard)?;
     let jobs = jobs_or_cores(args.jobs);
-    let nodes = floecrack::experiment::estimated_nodes(&ensemble.config);
+    let nodes = floecrack::study::experiment::estimated_nodes(&ensemble.config);
     super::check_memory(nodes, jobs, "ensemble")?;
     let display = if args.quiet {
         Display::Quiet

@@ -3,10 +3,10 @@
 
 use super::run::FieldsArg;
 use super::{Failure, jobs_or_cores};
-use floecrack::config::Config;
-use floecrack::figures::outcome_words;
-use floecrack::gallery::{GalleryOptions, check_config, parse_seeds, run_gallery};
-use floecrack::output;
+use floecrack::io::config::Config;
+use floecrack::io::output;
+use floecrack::plot::figures::outcome_words;
+use floecrack::study::gallery::{GalleryOptions, check_config, parse_seeds, run_gallery};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 
@@ -61,7 +61,7 @@ pub fn run(args: GalleryArgs) -> Result<(), Failure> {
     if jobs == 0 {
         return Err(Failure::Input("--jobs must be at least 1".to_string()));
     }
-    let nodes = floecrack::experiment::estimated_nodes(&config);
+    let nodes = floecrack::study::experiment::estimated_nodes(&config);
     super::check_memory(nodes, jobs.min(seeds.len()), "gallery")?;
     let options = GalleryOptions {
         seeds,

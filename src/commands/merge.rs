@@ -1,7 +1,7 @@
 //! `floecrack merge`: combine the shard folders of one ensemble.
 
 use super::Failure;
-use floecrack::ensemble::store;
+use floecrack::study::ensemble::store;
 use std::path::PathBuf;
 
 /// Arguments of `floecrack merge`.

@@ -9,9 +9,9 @@ pub mod run;
 pub mod split;
 pub mod sweep;
 
-use floecrack::ensemble::EnsembleError;
-use floecrack::gallery::GalleryError;
-use floecrack::report::ReportError;
+use floecrack::study::ensemble::EnsembleError;
+use floecrack::study::gallery::GalleryError;
+use floecrack::study::report::ReportError;
 
 /// Why a command failed; each class has its exit status.
 #[derive(Debug)]
@@ -91,10 +91,12 @@ pub fn set_force(force: bool) {
 /// whose memory estimate exceeds the memory available, unless `--force` is given; the
 /// message gives the estimate, so that the user can choose a coarser mesh or fewer jobs.
 pub fn check_memory(nodes: Option<u64>, parallel: usize, what: &str) -> Result<(), Failure> {
-    let (Some(nodes), Some(available)) = (nodes, floecrack::experiment::available_memory()) else {
+    let (Some(nodes), Some(available)) = (nodes, floecrack::study::experiment::available_memory())
+    else {
         return Ok(());
     };
-    let need = floecrack::experiment::memory_estimate(nodes).saturating_mul(parallel.max(1) as u64);
+    let need =
+        floecrack::study::experiment::memory_estimate(nodes).saturating_mul(parallel.max(1) as u64);
     if need <= available || FORCE.load(std::sync::atomic::Ordering::Relaxed) {
         return Ok(());
     }

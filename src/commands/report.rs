@@ -1,7 +1,7 @@
 //! `floecrack report`: the paper's figures 5–7 and `stats.json` from an ensemble folder.
 
 use super::Failure;
-use floecrack::report;
+use floecrack::study::report;
 use std::path::PathBuf;
 
 /// Arguments of `floecrack report`.
@@ -35,7 +35,7 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
             if v.abs() < 1e9 {
                 format!("{v:.1}")
             } else {
-                floecrack::config::shown(v)
+                floecrack::io::config::shown(v)
             }
         };
         line += &format!(

@@ -1,12 +1,12 @@
 //! `floecrack run`: one floe, with progress on stderr and its outputs in a folder.
 
 use super::Failure;
-use floecrack::config::Config;
-use floecrack::experiment::{Floe, describe_step};
-use floecrack::fields::FieldOutput;
-use floecrack::figures::outcome_words_with;
-use floecrack::output;
-use floecrack::record::{RecordOptions, run_recorded};
+use floecrack::io::config::Config;
+use floecrack::io::fields::FieldOutput;
+use floecrack::io::output;
+use floecrack::plot::figures::outcome_words_with;
+use floecrack::study::experiment::{Floe, describe_step};
+use floecrack::study::record::{RecordOptions, run_recorded};
 use std::path::PathBuf;
 
 /// Which VTU files a run writes (`--fields`).
@@ -58,7 +58,11 @@ pub struct RunArgs {
 pub fn run(args: RunArgs) -> Result<(), Failure> {
     let config = Config::load(args.config.as_deref(), &args.overrides)
         .map_err(|e| Failure::Input(e.to_string()))?;
-    super::check_memory(floecrack::experiment::estimated_nodes(&config), 1, "run")?;
+    super::check_memory(
+        floecrack::study::experiment::estimated_nodes(&config),
+        1,
+        "run",
+    )?;
     output::prepare_dir(&args.out).map_err(|e| Failure::Input(e.to_string()))?;
     let mut floe = Floe::new(&config).map_err(|e| match e {
         // A problem the configuration could not see (a thickness grid that misses a node of
@@ -74,7 +78,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
             .map_err(|e| Failure::Run(e.to_string()))?;
         output::write_check(&args.out.join("check.json"), &check)
             .map_err(|e| Failure::Run(e.to_string()))?;
-        let at2 = if check.model == floecrack::material::FractureModel::At2 {
+        let at2 = if check.model == floecrack::physics::material::FractureModel::At2 {
             " (material.model = at2 has no elastic threshold: AT1's numbers for the same G and ℓ)"
         } else {
             ""

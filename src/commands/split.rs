@@ -2,12 +2,12 @@
 //! break under these contact forces, and into which pieces?
 
 use super::Failure;
-use floecrack::config::Config;
-use floecrack::experiment::{self, Floe};
-use floecrack::fields::FieldOutput;
-use floecrack::output;
+use floecrack::io::config::Config;
+use floecrack::io::fields::FieldOutput;
+use floecrack::io::output;
 use floecrack::post::fragments;
-use floecrack::record::{RecordOptions, run_recorded};
+use floecrack::study::experiment::{self, Floe};
+use floecrack::study::record::{RecordOptions, run_recorded};
 use std::path::PathBuf;
 
 /// Arguments of `floecrack split`.
@@ -47,7 +47,11 @@ pub fn run(args: SplitArgs) -> Result<(), Failure> {
     overrides.extend(args.overrides.iter().cloned());
     let config = Config::load(args.config.as_deref(), &overrides)
         .map_err(|e| Failure::Input(e.to_string()))?;
-    super::check_memory(floecrack::experiment::estimated_nodes(&config), 1, "split")?;
+    super::check_memory(
+        floecrack::study::experiment::estimated_nodes(&config),
+        1,
+        "split",
+    )?;
     output::prepare_dir(&args.out).map_err(|e| Failure::Input(e.to_string()))?;
     let mut floe =
         Floe::new(&config).map_err(|e| Failure::Run(format!("setting up the floe: {e}")))?;

@@ -1,9 +1,9 @@
 //! `floecrack sweep`: one-parameter studies of single floes.
 
 use super::{Failure, jobs_or_cores};
-use floecrack::config::Config;
-use floecrack::ensemble::sweep::{self, SweepPoint};
-use floecrack::output;
+use floecrack::io::config::Config;
+use floecrack::io::output;
+use floecrack::study::ensemble::sweep::{self, SweepPoint};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -66,7 +66,7 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
     let base = sweep::line_config(&base, heights[0])?;
     output::prepare_dir(&args.out).map_err(|e| Failure::Input(e.to_string()))?;
     let jobs = jobs_or_cores(args.jobs);
-    let nodes = floecrack::experiment::estimated_nodes(&base);
+    let nodes = floecrack::study::experiment::estimated_nodes(&base);
     super::check_memory(nodes, jobs.min(heights.len()), "sweep")?;
     if !args.quiet {
         eprintln!(

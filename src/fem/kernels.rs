@@ -3,7 +3,7 @@
 //! history field) changes a kernel and nothing of the assembly around it.
 
 use super::{Elements, sym3, unit_stiffness};
-use crate::material::{FractureModel, Material, ToughnessScaling, split};
+use crate::physics::material::{FractureModel, Material, ToughnessScaling, split};
 use crate::problem::PhaseMass;
 
 /// The degraded elasticity matrix of element `t` for the nodal phase values `s`:

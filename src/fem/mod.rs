@@ -10,8 +10,8 @@ pub mod dofs;
 pub mod kernels;
 
 use crate::mesh::Mesh;
+use crate::physics::thickness::{Sampling, Thickness};
 use crate::problem::{Problem, ProblemError};
-use crate::thickness::{Sampling, Thickness};
 
 /// Dunavant's degree-4 rule on the reference triangle: barycentric points and weights that
 /// sum to 1 (multiply by the area).
@@ -285,7 +285,7 @@ pub fn body_force_loads(mesh: &Mesh, f: impl Fn([f64; 2]) -> [f64; 2]) -> Vec<f6
 mod tests {
     use super::*;
     use crate::mesh::Diagonal;
-    use crate::thickness::ThicknessField;
+    use crate::physics::thickness::ThicknessField;
 
     #[test]
     fn quadrature_is_exact_for_quartics() {
@@ -316,12 +316,14 @@ mod tests {
     fn thickness_mass_integrates_nodal_thickness_exactly() {
         let mesh = Mesh::rectangle(2.0, 1.0, 2, 1, Diagonal::Right);
         let mut field = ThicknessField::uniform(1.0);
-        field.segments.push(crate::thickness::Segment::from_center(
-            [0.0, 0.0],
-            0.0,
-            0.1,
-            0.5,
-        ));
+        field
+            .segments
+            .push(crate::physics::thickness::Segment::from_center(
+                [0.0, 0.0],
+                0.0,
+                0.1,
+                0.5,
+            ));
         field.mollifier_width = 0.0;
         field.mollifier_spread = 0.5;
         let el = Elements::new(&mesh, &Thickness::nodal_field(field));
@@ -379,7 +381,7 @@ mod tests {
         )
         .expect("a valid mesh");
         let mut field = ThicknessField::uniform(1.0);
-        field.segments.push(crate::thickness::Segment {
+        field.segments.push(crate::physics::thickness::Segment {
             a: [0.0, 0.0],
             b: [0.1, 0.0],
             height: 0.2,
@@ -451,7 +453,7 @@ mod tests {
     /// then a Gaussian return to 1 m.
     fn band(center: f64, height: f64, width_m: f64, spread: f64) -> ThicknessField {
         let mut field = ThicknessField::uniform(1.0);
-        field.segments.push(crate::thickness::Segment {
+        field.segments.push(crate::physics::thickness::Segment {
             a: [center, -10.0 * height],
             b: [center, 11.0 * height],
             height: 0.3,

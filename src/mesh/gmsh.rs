@@ -154,12 +154,13 @@ fn element_type_name(code: i32) -> &'static str {
 /// documentation for what is kept.
 pub fn read_msh(path: &Path) -> Result<Mesh, GmshError> {
     let file = path.display().to_string();
-    let bytes = crate::input::read_bytes(path, crate::input::DATA_LIMIT).map_err(|message| {
-        GmshError::Read {
-            file: file.clone(),
-            message,
-        }
-    })?;
+    let bytes =
+        crate::io::input::read_bytes(path, crate::io::input::DATA_LIMIT).map_err(|message| {
+            GmshError::Read {
+                file: file.clone(),
+                message,
+            }
+        })?;
     parse_msh(&bytes, &file)
 }
 

@@ -890,9 +890,9 @@ fn douglas_peucker(nodes: &[[f64; 2]], chain: &[usize], tolerance: f64, kept: &m
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::material::ICE_DENSITY;
     use crate::mesh::Diagonal;
-    use crate::thickness::Thickness;
+    use crate::physics::material::ICE_DENSITY;
+    use crate::physics::thickness::Thickness;
 
     /// The paper's kind of mesh: 200 m × 100 m in 5 m squares.
     fn floe() -> (Mesh, Elements) {

@@ -106,7 +106,7 @@ pub fn reaction(d: &Discretisation, state: &State, loads: &[f64], weights: &[f64
 pub struct OnsetCheck {
     /// The model of the run; for `at2`, which has no elastic threshold, the numbers are
     /// those AT1 would have with the same G and ℓ.
-    pub model: crate::material::FractureModel,
+    pub model: crate::physics::material::FractureModel,
     /// max over elements of r_t = h̄_t·Ψ_t / (3G_t/(16ℓ₀)), Ψ_t the driving density.
     pub ratio: f64,
     /// The element of the largest ratio.

@@ -11,8 +11,8 @@ use super::{ElasticitySolver, SolverError, Timings};
 use crate::fem::dofs::{DofMap, ElementScatter, SystemCache};
 use crate::fem::{Elements, elasticity_dofs, kernels};
 use crate::linalg::{CgWorkspace, Precondition, Preconditioner, SpdSystem, conjugate_gradient};
-use crate::material::Material;
 use crate::mesh::Mesh;
+use crate::physics::material::Material;
 use std::time::Instant;
 
 /// Conjugate-gradient iterations with the lagged elasticity factor before giving up and

@@ -21,8 +21,8 @@ pub mod phase;
 use crate::fem::dofs::SystemCache;
 use crate::fem::{Discretisation, Elements};
 use crate::linalg::LinalgError;
-use crate::material::Material;
 use crate::mesh::Mesh;
+use crate::physics::material::Material;
 use crate::post;
 use crate::problem::{HeldDof, Problem, ProblemError, State, Support};
 use anderson::Anderson;
@@ -1066,8 +1066,8 @@ impl Staggered {
 mod tests {
     use super::*;
     use crate::mesh::{Diagonal, Mesh};
+    use crate::physics::thickness::Thickness;
     use crate::problem::{Component, Dirichlet, Load};
-    use crate::thickness::Thickness;
 
     #[test]
     fn a_raised_cancel_flag_stops_the_iteration() {

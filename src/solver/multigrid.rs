@@ -897,8 +897,8 @@ mod tests {
     use crate::fem::dofs::ElementScatter;
     use crate::fem::{Elements, elasticity_dofs, kernels};
     use crate::linalg::{CgWorkspace, Preconditioner, conjugate_gradient};
-    use crate::material::Material;
-    use crate::thickness::Thickness;
+    use crate::physics::material::Material;
+    use crate::physics::thickness::Thickness;
 
     /// The 1 km floe of the paper on n × n squares.
     fn floe(n: usize, diagonal: Diagonal) -> Mesh {

@@ -11,8 +11,8 @@ use super::{PhaseSolver, SolverError, Timings};
 use crate::fem::dofs::{DofMap, ElementScatter, SystemCache};
 use crate::fem::{Elements, kernels};
 use crate::linalg::{CgWorkspace, Preconditioner, SpdSystem, conjugate_gradient};
-use crate::material::{FractureModel, Material};
 use crate::mesh::Mesh;
+use crate::physics::material::{FractureModel, Material};
 use crate::problem::PhaseMass;
 use std::time::Instant;
 

@@ -7,11 +7,11 @@
 //! bundled font of [`crate::plot`]. Every picture is encoded in memory and written
 //! atomically, so a reader never sees half an image.
 
-use crate::config::{Config, LoadingKind, ThicknessKind};
-use crate::experiment::{Floe, RunReport};
+use crate::io::config::{Config, LoadingKind, ThicknessKind};
+use crate::io::output::{OutputError, write_atomic};
 use crate::mesh::Mesh;
-use crate::output::{OutputError, write_atomic};
 use crate::plot::{self, Area, FONT_FAMILY, Padding, diverging, padded_range, sequential};
+use crate::study::experiment::{Floe, RunReport};
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -1110,7 +1110,7 @@ pub fn write_gallery_png(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::Diagonal;
+    use crate::io::config::Diagonal;
 
     /// Relative luminance (Rec. 709 weights), 0 to 255.
     fn luminance(c: RGBColor) -> f64 {

@@ -21,8 +21,8 @@
 
 use super::results::{FloeResult, results_csv, segments_csv};
 use super::{Ensemble, EnsembleError, Shard, Variant};
-use crate::config::Config;
-use crate::output::write_atomic;
+use crate::io::config::Config;
+use crate::io::output::write_atomic;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -170,7 +170,7 @@ impl EnsembleDir {
         dir: &Path,
         manifest: &Manifest,
     ) -> Result<(EnsembleDir, BTreeMap<u64, FloeResult>), EnsembleError> {
-        crate::output::prepare_dir(dir).map_err(|e| EnsembleError::Argument(e.to_string()))?;
+        crate::io::output::prepare_dir(dir).map_err(|e| EnsembleError::Argument(e.to_string()))?;
         let lock_path = dir.join(".lock");
         let lock = File::options()
             .create(true)
@@ -469,7 +469,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeOutcome, EnsembleErr
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ensemble::ensemble_config;
+    use crate::study::ensemble::ensemble_config;
 
     #[test]
     fn differences_name_the_keys() {

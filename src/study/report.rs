@@ -5,12 +5,12 @@
 //! (`n_unbroken`) and left out of every statistic of the critical load and of the
 //! correlations, and drawn as grey rings where a figure has a place for them.
 
-use crate::ensemble::results::{ResultRow, ResultsTable, TableError};
-use crate::ensemble::store::Manifest;
-use crate::ensemble::sweep::read_sweep;
-use crate::output::{OutputError, write_atomic};
+use crate::io::output::{OutputError, write_atomic};
 use crate::plot::{self, Area, FONT_FAMILY, Padding, padded_range, sequential};
-use crate::stats::{self, Correlation};
+use crate::study::ensemble::results::{ResultRow, ResultsTable, TableError};
+use crate::study::ensemble::store::Manifest;
+use crate::study::ensemble::sweep::read_sweep;
+use crate::study::stats::{self, Correlation};
 use plotters::prelude::*;
 use serde::Serialize;
 use std::error::Error;
@@ -276,7 +276,7 @@ pub fn write_report(
     } else {
         None
     };
-    crate::output::prepare_dir(out).map_err(|e| ReportError::Input(e.to_string()))?;
+    crate::io::output::prepare_dir(out).map_err(|e| ReportError::Input(e.to_string()))?;
     let mut stats = statistics(&table);
     stats.ensemble = manifest.as_ref().map(|m| Provenance {
         seed: m.seed,

@@ -12,11 +12,11 @@ pub mod results;
 pub mod store;
 pub mod sweep;
 
-use crate::config::{
+use crate::io::config::{
     Config, ConfigError, ConfigSource, FractureTest, SegmentConfig, ThicknessKind,
 };
-use crate::experiment::{Floe, FloeData, RunReport, SharedSetup};
 use crate::solver::SolverError;
+use crate::study::experiment::{Floe, FloeData, RunReport, SharedSetup};
 use results::{FloeResult, MostVerticalResult, SegmentRecord};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -560,7 +560,7 @@ mod tests {
             ensemble_config(None, &o).unwrap()
         };
         let c = set(&[]);
-        assert_eq!(c.thickness.kind, crate::config::ThicknessKind::Dfn);
+        assert_eq!(c.thickness.kind, crate::io::config::ThicknessKind::Dfn);
         assert!(!c.fracture.settle);
         assert_eq!(c.loading.search, Search::Adaptive);
         assert_eq!(c.loading.tolerance, Some(1e-4));

@@ -4,13 +4,13 @@
 //! `summary.json`. `floecrack run` and every floe of `floecrack gallery` are recorded this
 //! way, so their folders look alike.
 
-use crate::config::LoadingKind;
-use crate::experiment::{Floe, RunReport, StepRecord};
-use crate::fields::{COLLECTION_FILE, FieldOutput, STEPS_DIR, StepSeries};
-use crate::figures::{self, FigureError, FloePicture};
-use crate::output::{self, OutputError};
+use crate::io::config::LoadingKind;
+use crate::io::fields::{COLLECTION_FILE, FieldOutput, STEPS_DIR, StepSeries};
+use crate::io::output::{self, OutputError};
+use crate::plot::figures::{self, FigureError, FloePicture};
 use crate::post::fragments;
 use crate::solver::SolverError;
+use crate::study::experiment::{Floe, RunReport, StepRecord};
 use std::path::Path;
 
 /// What a recorded run writes besides `config.toml` and `summary.json`.
@@ -125,7 +125,7 @@ pub const THICKNESS_FILE: &str = "thickness.csv";
 /// The configuration `config.toml` records for `floe`: its own, with a mesh or nodal
 /// thickness given in memory written into `dir` ([`MESH_FILE`], [`THICKNESS_FILE`]) and
 /// named relative to it, so that `floecrack run dir/config.toml` runs the same floe.
-fn recorded_config(floe: &Floe, dir: &Path) -> Result<crate::config::Config, OutputError> {
+fn recorded_config(floe: &Floe, dir: &Path) -> Result<crate::io::config::Config, OutputError> {
     let mut config = floe.config().clone();
     if floe.mesh_in_memory() {
         let path = dir.join(MESH_FILE);
@@ -138,7 +138,8 @@ fn recorded_config(floe: &Floe, dir: &Path) -> Result<crate::config::Config, Out
         config.mesh.file = Some(MESH_FILE.to_string());
     }
     if floe.thickness_in_memory() {
-        let text = crate::thickness::nodal_values_text(&floe.solver().elements().nodal_thickness);
+        let text =
+            crate::physics::thickness::nodal_values_text(&floe.solver().elements().nodal_thickness);
         output::write_atomic(&dir.join(THICKNESS_FILE), text.as_bytes())?;
         config.thickness.file = Some(THICKNESS_FILE.to_string());
     }

@@ -5,7 +5,7 @@
 //! to the same `f64`), so identical numbers always give identical text and reading a table
 //! back gives exactly the numbers that were computed.
 
-use crate::experiment::SegmentInfo;
+use crate::study::experiment::SegmentInfo;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::fmt::Write;

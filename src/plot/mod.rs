@@ -1,7 +1,9 @@
 //! Shared plotting set-up: a bundled font (so that figures need no system fonts), the
 //! colour maps used across floecrack's PNG figures, axis ranges, and the in-memory PNG
 //! rendering every figure goes through (the bytes are then written atomically by
-//! [`crate::output::write_atomic`]).
+//! [`crate::io::output::write_atomic`]).
+
+pub mod figures;
 
 use plotters::coord::Shift;
 use plotters::prelude::{BitMapBackend, DrawingArea, IntoDrawingArea, WHITE};
@@ -11,7 +13,7 @@ use std::ops::Range;
 use std::sync::Once;
 
 /// DejaVu Sans, bundled (licence in `assets/fonts/DejaVuSans-LICENSE.txt`).
-const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 /// The family name figures use for text.
 pub const FONT_FAMILY: &str = "sans-serif";

@@ -2,10 +2,10 @@
 //! cases. Wall-clock medians on a shared machine are noisy: compare figures measured in the
 //! same run.
 
-use crate::config::{Config, ConfigError, ConfigSource, LoadingKind, ThicknessKind};
-use crate::ensemble::{self, Ensemble, EnsembleError};
-use crate::experiment::Floe;
+use crate::io::config::{Config, ConfigError, ConfigSource, LoadingKind, ThicknessKind};
 use crate::solver::{SolverError, Timings};
+use crate::study::ensemble::{self, Ensemble, EnsembleError};
+use crate::study::experiment::Floe;
 use serde::Serialize;
 use std::time::Instant;
 

@@ -162,7 +162,7 @@ pub struct ThicknessField {
     /// A gridded thickness that replaces h0 (and the segments), m; `None` for the paper's
     /// field. Points outside it have no thickness: the floe must lie inside the grid.
     #[serde(skip)]
-    pub grid: Option<std::sync::Arc<crate::grid::Grid>>,
+    pub grid: Option<std::sync::Arc<crate::physics::grid::Grid>>,
     /// h0, m.
     pub intact: f64,
     /// h_min, m.

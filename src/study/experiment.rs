@@ -3,13 +3,15 @@
 //! Boundary conditions), run by a protocol of [`crate::protocols`]: a displacement-loaded
 //! run (eqs. 11, 12) or the traction ramp of section 3.3 (eq. 13).
 
-use crate::config::{Config, FloeShape, LoadKind, LoadingKind, MeshKind, RightEdge, ThicknessKind};
 use crate::fem::Elements;
 use crate::fem::dofs::SystemCache;
-use crate::material::{FractureModel, Material};
+use crate::io::config::{
+    Config, FloeShape, LoadKind, LoadingKind, MeshKind, RightEdge, ThicknessKind,
+};
 use crate::mesh::Mesh;
 use crate::mesh::{MeshOptions, RefinementZone};
 use crate::mesh::{MeshQuality, Patch, gmsh};
+use crate::physics::material::{FractureModel, Material};
 use crate::post;
 use crate::post::fragments::{self, FragmentOptions, Fragments};
 use crate::problem::ProblemError;
@@ -20,8 +22,8 @@ use crate::protocols::{self, DisplacementFracture, RampOptions, SettleOptions, T
 const SETTLE_MAX_STEPS: usize = 40;
 /// A settled crack gives up past 1.5 times the critical load's displacement of the loaded dofs.
 const SETTLE_MAX_OVERLOAD: f64 = 1.5;
+use crate::physics::thickness::{Network, Segment, Thickness, ThicknessField};
 use crate::solver::{SolverError, SolverOptions, Staggered, StopCriteria, Timings};
-use crate::thickness::{Network, Segment, Thickness, ThicknessField};
 use serde::Serialize;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering as AtomicOrdering};
@@ -176,9 +178,9 @@ pub fn thickness_field_in(config: &Config, inside: impl Fn([f64; 2]) -> bool) ->
     };
     // The configuration has read the file once already (and refused it if bad).
     let grid = match (&t.kind, &t.file) {
-        (ThicknessKind::Grid, Some(file)) => {
-            crate::config::read_grid(file).ok().map(std::sync::Arc::new)
-        }
+        (ThicknessKind::Grid, Some(file)) => crate::io::config::read_grid(file)
+            .ok()
+            .map(std::sync::Arc::new),
         _ => None,
     };
     ThicknessField {
@@ -344,8 +346,8 @@ pub struct FloeData {
 
 impl FloeData {
     /// The data as the configuration's checks take it.
-    pub fn supplied(&self) -> crate::config::Supplied<'_> {
-        crate::config::Supplied {
+    pub fn supplied(&self) -> crate::io::config::Supplied<'_> {
+        crate::io::config::Supplied {
             mesh: self.mesh.as_ref(),
             nodal_thickness: self.nodal_thickness.as_deref(),
         }
@@ -491,7 +493,7 @@ fn paper_problem_shared(
         (Some(values), _) => Thickness::Nodal(values),
         // The configuration has read the file once already (and refused it if bad).
         (None, Some(file)) if nodal => Thickness::Nodal(
-            crate::config::read_nodal(file)
+            crate::io::config::read_nodal(file)
                 .map_err(|e| ProblemError::Mismatch(e.to_string()))?
                 .into_iter()
                 .map(|(_, h)| h)
@@ -866,7 +868,7 @@ impl Floe {
                 fracture: TractionFracture {
                     min_phase: c.fracture.min_phase,
                     min_displacement: c.fracture.min_displacement,
-                    fragments: (c.fracture.test == crate::config::FractureTest::Fragments)
+                    fragments: (c.fracture.test == crate::io::config::FractureTest::Fragments)
                         .then(|| self.fragment_options()),
                 },
                 ..RampOptions::default()
@@ -1096,10 +1098,10 @@ pub fn split_overrides(
     contacts: &Path,
     width: Option<f64>,
     ramp: bool,
-) -> Result<(Vec<String>, Option<serde_json::Value>), crate::config::ConfigError> {
-    use crate::config::ConfigError;
+) -> Result<(Vec<String>, Option<serde_json::Value>), crate::io::config::ConfigError> {
+    use crate::io::config::ConfigError;
     let name = floe.display().to_string();
-    let text = crate::input::read_text(floe, crate::input::DATA_LIMIT)
+    let text = crate::io::input::read_text(floe, crate::io::input::DATA_LIMIT)
         .map_err(|e| ConfigError::general(format!("cannot read the floe `{name}`: {e}")))?;
     let value: serde_json::Value = serde_json::from_str(&text)
         .map_err(|e| ConfigError::general(format!("the floe `{name}` is not JSON: {e}")))?;

@@ -5,7 +5,7 @@
 //! by the load factor), and the weights of the force they report as the step's `reaction`
 //! ([`crate::post::elastic_force`]). Nothing here knows the configuration.
 
-use crate::material::Split;
+use crate::physics::material::Split;
 use crate::post;
 use crate::problem::Problem;
 use crate::solver::{

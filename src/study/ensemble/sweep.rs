@@ -4,8 +4,8 @@
 
 use super::EnsembleError;
 use super::results::{CsvTable, TableError, format_float};
-use crate::config::{Config, ThicknessKind};
-use crate::experiment::Floe;
+use crate::io::config::{Config, ThicknessKind};
+use crate::study::experiment::Floe;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt::Write;

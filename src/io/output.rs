@@ -3,11 +3,11 @@
 //! ParaView). Every file is written to a temporary name and renamed, so a reader never sees
 //! half a file.
 
-use crate::config::Config;
-use crate::experiment::{Floe, RunReport};
+use crate::io::config::Config;
+use crate::io::vtu::{self, DataArray, VtuError};
 use crate::post;
 use crate::solver::Staggered;
-use crate::vtu::{self, DataArray, VtuError};
+use crate::study::experiment::{Floe, RunReport};
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -140,10 +140,10 @@ pub fn write_check(path: &Path, check: &post::OnsetCheck) -> Result<(), OutputEr
         note: &'static str,
     }
     let note = match check.model {
-        crate::material::FractureModel::At1 => {
+        crate::physics::material::FractureModel::At1 => {
             "ratio = max h*Psi / (3 G / (16 l0)), l0 = 2 l: damage starts at the load factor onset_load_factor"
         }
-        crate::material::FractureModel::At2 => {
+        crate::physics::material::FractureModel::At2 => {
             "at2 has no elastic threshold (it damages at any load): these are the numbers AT1 would have with the same G and l"
         }
     };
@@ -160,7 +160,7 @@ pub fn write_check(path: &Path, check: &post::OnsetCheck) -> Result<(), OutputEr
     write_atomic(path, text.as_bytes())
 }
 
-/// The final fields as the bytes of a VTU file ([`crate::vtu`]): point data u (m,
+/// The final fields as the bytes of a VTU file ([`crate::io::vtu`]): point data u (m,
 /// 3 components with u3 = 0), s, h (m); cell data Ψ (J/m², ½σ:ε for the element's mean
 /// thickness) and the degraded membrane stress (s²+η)·h·σ (N/m; components xx, yy, xy,
 /// averaged over the element).

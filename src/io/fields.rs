@@ -2,14 +2,14 @@
 //! `.pvd` collection that indexes them by load, so that ParaView's time slider steps
 //! through the loading.
 //!
-//! Each step file holds the fields of [`crate::output::state_vtk`] (u, s, h, Ψ and the
-//! degraded stress), written by [`crate::vtu`]; the collection is a few lines of plain XML
+//! Each step file holds the fields of [`crate::io::output::state_vtk`] (u, s, h, Ψ and the
+//! degraded stress), written by [`crate::io::vtu`]; the collection is a few lines of plain XML
 //! written here.
 
-use crate::config::Config;
-use crate::experiment::StepRecord;
-use crate::output::{OutputError, state_vtk, write_atomic};
+use crate::io::config::Config;
+use crate::io::output::{OutputError, state_vtk, write_atomic};
 use crate::solver::Staggered;
+use crate::study::experiment::StepRecord;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
@@ -159,7 +159,7 @@ pub fn collection_xml(entries: &[SeriesEntry]) -> String {
         xml.push_str(&format!(
             "    <DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{}\"/>\n",
             e.load,
-            crate::vtu::escape(&e.file)
+            crate::io::vtu::escape(&e.file)
         ));
     }
     xml.push_str("  </Collection>\n</VTKFile>\n");
@@ -197,6 +197,6 @@ mod tests {
         let b = xml.find("timestep=\"10000\" group=\"\" part=\"0\" file=\"steps/step-0002.vtu\"");
         assert!(a.is_some() && b.is_some() && a < b, "{xml}");
         assert!(xml.trim_end().ends_with("</VTKFile>"));
-        assert_eq!(crate::vtu::escape("a&\"<>"), "a&amp;&quot;&lt;&gt;");
+        assert_eq!(crate::io::vtu::escape("a&\"<>"), "a&amp;&quot;&lt;&gt;");
     }
 }

@@ -3,12 +3,12 @@
 //! `gallery.png` with the thickness fields on top and the phase fields with displacement
 //! arrows below, one column per seed; `gallery.json` sums it up.
 
-use crate::config::{Config, LoadingKind, ThicknessKind};
-use crate::experiment::Floe;
-use crate::fields::FieldOutput;
-use crate::figures::{self, FigureError, GalleryColumn};
-use crate::output::{self, OutputError};
-use crate::record::{RecordError, RecordOptions, RecordedRun, run_recorded};
+use crate::io::config::{Config, LoadingKind, ThicknessKind};
+use crate::io::fields::FieldOutput;
+use crate::io::output::{self, OutputError};
+use crate::plot::figures::{self, FigureError, GalleryColumn};
+use crate::study::experiment::Floe;
+use crate::study::record::{RecordError, RecordOptions, RecordedRun, run_recorded};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};

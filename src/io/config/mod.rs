@@ -6,14 +6,16 @@
 //! [`Config::resolve`] every optional field holds the value the run will use, so writing the
 //! resolved configuration back out reproduces the run exactly.
 
-pub use crate::material::{FractureModel, Lame, PsiForm, Split, SplitMode, ToughnessScaling};
 pub use crate::mesh::Diagonal;
+pub use crate::physics::material::{
+    FractureModel, Lame, PsiForm, Split, SplitMode, ToughnessScaling,
+};
+pub use crate::physics::thickness::Sampling;
 pub use crate::problem::{PhaseBoundary, PhaseMass, Support};
 pub use crate::protocols::{Breaking, Search, StartFrom};
 pub use crate::solver::{
     Acceleration, ElasticitySolver, InnerTolerance, Irreversibility, PhaseSolver,
 };
-pub use crate::thickness::Sampling;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
@@ -282,7 +284,7 @@ pub struct MaterialConfig {
 
 impl Default for MaterialConfig {
     fn default() -> Self {
-        use crate::material::*;
+        use crate::physics::material::*;
         MaterialConfig {
             youngs_modulus: PAPER_YOUNGS_MODULUS,
             poisson_ratio: PAPER_POISSON_RATIO,
@@ -301,11 +303,11 @@ impl Default for MaterialConfig {
     }
 }
 
-impl From<&MaterialConfig> for crate::material::Material {
+impl From<&MaterialConfig> for crate::physics::material::Material {
     /// The material a `[material]` table describes.
     fn from(m: &MaterialConfig) -> Self {
         let mut material =
-            crate::material::Material::new(m.youngs_modulus, m.poisson_ratio, m.lame);
+            crate::physics::material::Material::new(m.youngs_modulus, m.poisson_ratio, m.lame);
         material.toughness = m.toughness;
         material.length_scale = m.length_scale;
         material.residual_stiffness = m.residual_stiffness;
@@ -391,9 +393,9 @@ impl Default for ThicknessConfig {
         ThicknessConfig {
             kind: ThicknessKind::Uniform,
             value: 1.0,
-            floor: crate::thickness::DEFAULT_FLOOR,
-            mollifier_width: crate::thickness::PAPER_MOLLIFIER_WIDTH,
-            mollifier_spread: crate::thickness::PAPER_MOLLIFIER_SPREAD,
+            floor: crate::physics::thickness::DEFAULT_FLOOR,
+            mollifier_width: crate::physics::thickness::PAPER_MOLLIFIER_WIDTH,
+            mollifier_spread: crate::physics::thickness::PAPER_MOLLIFIER_SPREAD,
             sampling: Sampling::Nodal,
             height: 0.2,
             center: None,
@@ -635,12 +637,13 @@ impl ConfigSource {
     /// the file that cannot be read.
     pub fn read_file(path: Option<&Path>) -> Result<Option<(String, String)>, ConfigError> {
         let Some(p) = path else { return Ok(None) };
-        let text =
-            crate::input::read_text(p, crate::input::CONFIG_LIMIT).map_err(|e| ConfigError {
+        let text = crate::io::input::read_text(p, crate::io::input::CONFIG_LIMIT).map_err(|e| {
+            ConfigError {
                 key: None,
                 location: Some(p.display().to_string()),
                 message: format!("cannot read the configuration file: {e}"),
-            })?;
+            }
+        })?;
         Ok(Some((p.display().to_string(), text)))
     }
 
@@ -694,7 +697,7 @@ impl Config {
 
     /// Like [`Config::from_source`], with a mesh or nodal thickness given in memory in
     /// place of the files (see [`Supplied`]); the run then needs the same data
-    /// ([`crate::experiment::Floe::with_data`]).
+    /// ([`crate::study::experiment::Floe::with_data`]).
     pub fn from_source_with(
         source: &ConfigSource,
         supplied: Supplied<'_>,
@@ -1111,11 +1114,11 @@ impl Config {
         };
         if let Some(file) = self.floe.file.clone() {
             let path = absolute(&file);
-            let text =
-                crate::input::read_text(std::path::Path::new(&path), crate::input::DATA_LIMIT)
-                    .map_err(|e| {
-                        ConfigError::key("floe.file", format!("cannot read `{path}`: {e}"))
-                    })?;
+            let text = crate::io::input::read_text(
+                std::path::Path::new(&path),
+                crate::io::input::DATA_LIMIT,
+            )
+            .map_err(|e| ConfigError::key("floe.file", format!("cannot read `{path}`: {e}")))?;
             let value: serde_json::Value = serde_json::from_str(&text)
                 .map_err(|e| ConfigError::key("floe.file", format!("`{path}` is not JSON: {e}")))?;
             let polygon = crate::geometry::Polygon::from_geojson(&value)
@@ -1155,9 +1158,11 @@ impl Config {
                 return Err(ConfigError::key(&key, "a `contacts` load needs `file`"));
             };
             let path = absolute(file);
-            let text =
-                crate::input::read_text(std::path::Path::new(&path), crate::input::DATA_LIMIT)
-                    .map_err(|e| ConfigError::key(&key, format!("cannot read `{path}`: {e}")))?;
+            let text = crate::io::input::read_text(
+                std::path::Path::new(&path),
+                crate::io::input::DATA_LIMIT,
+            )
+            .map_err(|e| ConfigError::key(&key, format!("cannot read `{path}`: {e}")))?;
             let width = load.width.unwrap_or(default_width);
             for contact in parse_contacts(&path, &text).map_err(|m| ConfigError {
                 key: Some(key.clone()),
@@ -1915,10 +1920,13 @@ fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), Confi
 }
 
 /// Reads a thickness grid file, with errors naming `thickness.file`, the file and the line.
-pub fn read_grid(path: &str) -> Result<crate::grid::Grid, ConfigError> {
-    let text = crate::input::read_text(std::path::Path::new(path), crate::input::DATA_LIMIT)
-        .map_err(|e| ConfigError::key("thickness.file", format!("cannot read `{path}`: {e}")))?;
-    crate::grid::Grid::parse(&text).map_err(|e| ConfigError {
+pub fn read_grid(path: &str) -> Result<crate::physics::grid::Grid, ConfigError> {
+    let text =
+        crate::io::input::read_text(std::path::Path::new(path), crate::io::input::DATA_LIMIT)
+            .map_err(|e| {
+                ConfigError::key("thickness.file", format!("cannot read `{path}`: {e}"))
+            })?;
+    crate::physics::grid::Grid::parse(&text).map_err(|e| ConfigError {
         key: Some("thickness.file".to_string()),
         location: Some(path.to_string()),
         message: e.to_string(),
@@ -1928,9 +1936,12 @@ pub fn read_grid(path: &str) -> Result<crate::grid::Grid, ConfigError> {
 /// Reads a file of nodal thickness values (`thickness.kind = "nodal"`), with errors naming
 /// `thickness.file`, the file and the line; each value with its line.
 pub fn read_nodal(path: &str) -> Result<Vec<(usize, f64)>, ConfigError> {
-    let text = crate::input::read_text(std::path::Path::new(path), crate::input::DATA_LIMIT)
-        .map_err(|e| ConfigError::key("thickness.file", format!("cannot read `{path}`: {e}")))?;
-    crate::thickness::parse_nodal_values(&text).map_err(|e| ConfigError {
+    let text =
+        crate::io::input::read_text(std::path::Path::new(path), crate::io::input::DATA_LIMIT)
+            .map_err(|e| {
+                ConfigError::key("thickness.file", format!("cannot read `{path}`: {e}"))
+            })?;
+    crate::physics::thickness::parse_nodal_values(&text).map_err(|e| ConfigError {
         key: Some("thickness.file".to_string()),
         location: Some(format!("{path} line {}", e.line)),
         message: e.message,

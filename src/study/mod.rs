@@ -1,0 +1,16 @@
+//! The studies a user runs, built from the configuration: one floe ([`experiment`], the only
+//! place a [`crate::io::config::Config`] becomes a [`crate::problem::Problem`], and
+//! [`record`], which runs it and writes every output), the gallery of random floes
+//! ([`gallery`]), ensembles and sweeps ([`ensemble`]), their report and statistics
+//! ([`report`], [`stats`]) and the benchmarks ([`bench`]).
+//!
+//! Entry points: [`experiment::Floe`] and [`record::run_recorded`] for one floe,
+//! [`ensemble::Ensemble`] for many.
+
+pub mod bench;
+pub mod ensemble;
+pub mod experiment;
+pub mod gallery;
+pub mod record;
+pub mod report;
+pub mod stats;
