@@ -9,8 +9,10 @@ use floecrack::mesh::{Mesh, Patch};
 use floecrack::post::{self, fragments};
 use floecrack::solver::{Cancel, SolverError};
 use floecrack::study::ensemble;
-use floecrack::study::experiment::{self, Floe, FloeData, RunReport};
+use floecrack::study::experiment::{Floe, FloeData, RunReport};
 use floecrack::study::record;
+use floecrack::study::resources;
+use floecrack::study::split::{self as split_study, SplitFloe, SplitOptions};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -244,7 +246,7 @@ fn floe_data(
 fn estimated_nodes(config: &Config, data: &FloeData) -> Option<u64> {
     match &data.mesh {
         Some(mesh) => Some(mesh.node_count() as u64),
-        None => experiment::estimated_nodes(config),
+        None => resources::estimated_nodes(config),
     }
 }
 
@@ -252,24 +254,9 @@ fn estimated_nodes(config: &Config, data: &FloeData) -> Option<u64> {
 /// time whose memory estimate exceeds the memory available (`what` names the function): an
 /// allocation failure would abort the interpreter, a ValueError does not.
 fn check_memory(nodes: Option<u64>, parallel: usize, what: &str) -> PyResult<()> {
-    let (Some(nodes), Some(available)) = (nodes, experiment::available_memory()) else {
-        return Ok(());
-    };
-    let need = experiment::memory_estimate(nodes).saturating_mul(parallel.max(1) as u64);
-    if need <= available {
-        return Ok(());
-    }
-    let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
-    let (jobs, fewer) = if parallel > 1 {
-        (format!(" ({parallel} floes at a time)"), " or fewer jobs")
-    } else {
-        (String::new(), "")
-    };
-    Err(PyValueError::new_err(format!(
-        "{what}: a mesh of about {nodes} nodes needs about {:.1} GiB{jobs}, more than the {:.1} GiB of memory available; choose a coarser mesh{fewer}, or pass force=True to try anyway",
-        gib(need),
-        gib(available),
-    )))
+    resources::check_memory(nodes, parallel).map_err(|e| {
+        PyValueError::new_err(format!("{what}: {e}, or pass force=True to try anyway"))
+    })
 }
 
 /// Why a run failed, mapped as the command line maps it.
@@ -390,6 +377,7 @@ fn run_config(
         Err(payload) => std::panic::resume_unwind(payload),
     };
     Ok(Run {
+        config,
         floe,
         report,
         parent,
@@ -443,7 +431,7 @@ fn run(
 }
 
 /// `floecrack split`: the floe of a GeoJSON file under the contact forces of a CSV file,
-/// everything else from the configuration dict.
+/// everything else from the configuration dict (which comes after the split's own settings).
 /// Its floe is meshed by the Delaunay mesher, so it takes no mesh and no nodal thickness;
 /// `force` skips the memory guard.
 #[pyfunction]
@@ -459,22 +447,71 @@ fn split(
     progress: Option<Py<PyAny>>,
     force: bool,
 ) -> PyResult<Run> {
-    let (overrides, parent) =
-        experiment::split_overrides(&floe, &contacts, width, ramp).map_err(config_error)?;
-    let data = FloeData::default();
-    let mut config = load_config(config, &overrides, &data)?;
-    // The files were the caller's temporary copies: the resolved configuration holds the
-    // outline and the contact forces inline and must not point at them.
-    config.floe.file = None;
-    for load in &mut config.loads {
-        if let Some(c) = load.contact.as_mut() {
-            c.file = "contacts".to_string();
-        }
+    let floe = SplitFloe::read(&floe).map_err(config_error)?;
+    let contacts = split_study::read_contacts(&contacts).map_err(config_error)?;
+    let options = SplitOptions { width, ramp };
+    run_split(py, floe, contacts, options, config, progress, force)
+}
+
+/// `floecrack split` on data in memory: the floe as GeoJSON text (a Polygon, a Feature or a
+/// FeatureCollection with one polygon) and the contacts as an (n, 7) array of rows
+/// `other_id, Fx, Fy, px, py, torque, overlap`; no file is read or written.
+#[pyfunction]
+#[pyo3(signature = (floe, contacts, width=None, ramp=false, config=None, progress=None, force=false))]
+#[allow(clippy::too_many_arguments)]
+fn split_data(
+    py: Python<'_>,
+    floe: &str,
+    contacts: PyReadonlyArray2<'_, f64>,
+    width: Option<f64>,
+    ramp: bool,
+    config: Option<&Bound<'_, PyDict>>,
+    progress: Option<Py<PyAny>>,
+    force: bool,
+) -> PyResult<Run> {
+    let value: serde_json::Value = serde_json::from_str(floe)
+        .map_err(|e| PyValueError::new_err(format!("`floe` is not GeoJSON text: {e}")))?;
+    let floe = SplitFloe::from_geojson(&value, "floe").map_err(config_error)?;
+    let view = contacts.as_array();
+    if view.ncols() != 7 {
+        return Err(PyValueError::new_err(format!(
+            "`contacts`: expected 7 columns (other_id, Fx, Fy, px, py, torque, overlap), got {}",
+            view.ncols()
+        )));
     }
+    let rows: Vec<[f64; 7]> = view
+        .rows()
+        .into_iter()
+        .map(|r| std::array::from_fn(|c| r[c]))
+        .collect();
+    let contacts = split_study::contacts_from_rows("contacts", &rows).map_err(config_error)?;
+    let options = SplitOptions { width, ramp };
+    run_split(py, floe, contacts, options, config, progress, force)
+}
+
+/// Runs the split of `floe` under `contacts`, the configuration dict over its own settings.
+fn run_split(
+    py: Python<'_>,
+    floe: SplitFloe,
+    contacts: Vec<floecrack::io::config::Contact>,
+    options: SplitOptions,
+    config: Option<&Bound<'_, PyDict>>,
+    progress: Option<Py<PyAny>>,
+    force: bool,
+) -> PyResult<Run> {
+    let user = ConfigSource {
+        file: None,
+        overrides: match config {
+            Some(d) => dict_overrides(d)?,
+            None => Vec::new(),
+        },
+    };
+    let config =
+        split_study::split_config(&floe, &contacts, &options, &user).map_err(config_error)?;
     if !force {
-        check_memory(experiment::estimated_nodes(&config), 1, "split")?;
+        check_memory(resources::estimated_nodes(&config), 1, "split")?;
     }
-    run_config(py, config, data, parent, true, progress)
+    run_config(py, config, FloeData::default(), floe.id, true, progress)
 }
 
 /// Writes an ensemble's in-memory mesh into its folder as `mesh.msh`, which its
@@ -593,7 +630,7 @@ fn run_ensemble(
         ensemble::Ensemble::new(config, seed, samples, variant, None).map_err(ensemble_error)?;
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     if !force {
-        check_memory(experiment::estimated_nodes(&study.config), jobs, "ensemble")?;
+        check_memory(resources::estimated_nodes(&study.config), jobs, "ensemble")?;
     }
     let cancel = AtomicBool::new(false);
     let stopped: Mutex<Option<PyErr>> = Mutex::new(None);
@@ -667,6 +704,8 @@ fn run_ensemble(
 /// A finished run: the floe in its final state and its report.
 #[pyclass(module = "floecrack._native", frozen)]
 struct Run {
+    /// The resolved configuration the floe was set up from (what `config.toml` records).
+    config: Config,
     floe: Floe,
     report: RunReport,
     /// The id of a split floe's feature: each piece's `parent`.
@@ -767,7 +806,7 @@ impl Run {
 
     /// The resolved configuration as JSON.
     fn config_json(&self) -> PyResult<String> {
-        serde_json::to_string(self.floe.config()).map_err(|e| PyValueError::new_err(e.to_string()))
+        serde_json::to_string(&self.config).map_err(|e| PyValueError::new_err(e.to_string()))
     }
 
     /// Writes the command line's files into `dir` (created when missing), the GIL released; a
@@ -777,7 +816,7 @@ impl Run {
         py.detach(|| -> Result<(), String> {
             output::prepare_dir(&dir).map_err(|e| e.to_string())?;
             record::clear_run_files(&dir).map_err(|e| e.to_string())?;
-            record::write_outputs(&self.floe, &self.report, &dir, true)
+            record::write_outputs(&self.config, &self.floe, &self.report, &dir, true)
                 .map_err(|e| e.to_string())?;
             if self.split {
                 // As `floecrack split`: the pieces, whole floe included, each with its parent.
@@ -806,6 +845,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(resolve_file, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(split, m)?)?;
+    m.add_function(wrap_pyfunction!(split_data, m)?)?;
     m.add_function(wrap_pyfunction!(run_ensemble, m)?)?;
     m.add_class::<Run>()?;
     Ok(())

@@ -72,7 +72,7 @@ pub fn run(args: EnsembleArgs) -> Result<(), Failure> {
         .map(|VariantArg::MostVertical| Variant::MostVertical);
     let ensemble = Ensemble::new(config, args.seed, args.samples, variant, shard)?;
     let jobs = jobs_or_cores(args.jobs);
-    let nodes = floecrack::study::experiment::estimated_nodes(&ensemble.config);
+    let nodes = floecrack::study::resources::estimated_nodes(&ensemble.config);
     super::check_memory(nodes, jobs, "ensemble")?;
     let display = if args.quiet {
         Display::Quiet

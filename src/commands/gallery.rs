@@ -61,7 +61,7 @@ pub fn run(args: GalleryArgs) -> Result<(), Failure> {
     if jobs == 0 {
         return Err(Failure::Input("--jobs must be at least 1".to_string()));
     }
-    let nodes = floecrack::study::experiment::estimated_nodes(&config);
+    let nodes = floecrack::study::resources::estimated_nodes(&config);
     super::check_memory(nodes, jobs.min(seeds.len()), "gallery")?;
     let options = GalleryOptions {
         seeds,

@@ -12,6 +12,7 @@ pub mod sweep;
 use floecrack::study::ensemble::EnsembleError;
 use floecrack::study::gallery::GalleryError;
 use floecrack::study::report::ReportError;
+use floecrack::study::resources;
 
 /// Why a command failed; each class has its exit status.
 #[derive(Debug)]
@@ -88,28 +89,13 @@ pub fn set_force(force: bool) {
 }
 
 /// Refuses (bad input, exit 2) a mesh of about `nodes` nodes, run `parallel` at a time,
-/// whose memory estimate exceeds the memory available, unless `--force` is given; the
-/// message gives the estimate, so that the user can choose a coarser mesh or fewer jobs.
+/// whose memory estimate exceeds the memory available ([`resources::check_memory`]), unless
+/// `--force` is given; the message gives the estimate, so that the user can choose a coarser
+/// mesh or fewer jobs.
 pub fn check_memory(nodes: Option<u64>, parallel: usize, what: &str) -> Result<(), Failure> {
-    let (Some(nodes), Some(available)) = (nodes, floecrack::study::experiment::available_memory())
-    else {
-        return Ok(());
-    };
-    let need =
-        floecrack::study::experiment::memory_estimate(nodes).saturating_mul(parallel.max(1) as u64);
-    if need <= available || FORCE.load(std::sync::atomic::Ordering::Relaxed) {
+    if FORCE.load(std::sync::atomic::Ordering::Relaxed) {
         return Ok(());
     }
-    let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
-    let jobs = if parallel > 1 {
-        format!(" ({parallel} floes at a time)")
-    } else {
-        String::new()
-    };
-    Err(Failure::Input(format!(
-        "{what}: a mesh of about {nodes} nodes needs about {:.1} GiB{jobs}, more than the {:.1} GiB of memory available; choose a coarser mesh{}, or pass --force to try anyway",
-        gib(need),
-        gib(available),
-        if parallel > 1 { " or fewer --jobs" } else { "" }
-    )))
+    resources::check_memory(nodes, parallel)
+        .map_err(|e| Failure::Input(format!("{what}: {e}, or pass --force to try anyway")))
 }

@@ -59,7 +59,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     let config = Config::load(args.config.as_deref(), &args.overrides)
         .map_err(|e| Failure::Input(e.to_string()))?;
     super::check_memory(
-        floecrack::study::experiment::estimated_nodes(&config),
+        floecrack::study::resources::estimated_nodes(&config),
         1,
         "run",
     )?;
@@ -108,9 +108,10 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     let options = RecordOptions {
         fields: args.fields.into(),
     };
-    let run = run_recorded(&mut floe, &args.out, options, |index, step| {
+    let loading = floe.labels().loading.clone();
+    let run = run_recorded(&config, &mut floe, &args.out, options, |index, step| {
         if !args.quiet {
-            eprintln!("{}", describe_step(index, &config, step));
+            eprintln!("{}", describe_step(index, &loading, step));
         }
     })
     .map_err(|e| Failure::Run(e.to_string()))?;

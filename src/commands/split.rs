@@ -2,12 +2,13 @@
 //! break under these contact forces, and into which pieces?
 
 use super::Failure;
-use floecrack::io::config::Config;
+use floecrack::io::config::ConfigSource;
 use floecrack::io::fields::FieldOutput;
 use floecrack::io::output;
 use floecrack::post::fragments;
-use floecrack::study::experiment::{self, Floe};
+use floecrack::study::experiment::Floe;
 use floecrack::study::record::{RecordOptions, run_recorded};
+use floecrack::study::split::{self, SplitFloe, SplitOptions};
 use std::path::PathBuf;
 
 /// Arguments of `floecrack split`.
@@ -41,24 +42,31 @@ pub struct SplitArgs {
 /// Runs the split and writes `fragments.geojson` and `summary.json` (with the run's other
 /// files) into the output folder.
 pub fn run(args: SplitArgs) -> Result<(), Failure> {
-    let (mut overrides, parent) =
-        experiment::split_overrides(&args.floe, &args.contacts, args.width, args.ramp)
-            .map_err(|e| Failure::Input(e.to_string()))?;
-    overrides.extend(args.overrides.iter().cloned());
-    let config = Config::load(args.config.as_deref(), &overrides)
-        .map_err(|e| Failure::Input(e.to_string()))?;
+    let input = |e: floecrack::io::config::ConfigError| Failure::Input(e.to_string());
+    let floe = SplitFloe::read(&args.floe).map_err(input)?;
+    let contacts = split::read_contacts(&args.contacts).map_err(input)?;
+    let user = ConfigSource {
+        file: ConfigSource::read_file(args.config.as_deref()).map_err(input)?,
+        overrides: args.overrides.clone(),
+    };
+    let options = SplitOptions {
+        width: args.width,
+        ramp: args.ramp,
+    };
+    let config = split::split_config(&floe, &contacts, &options, &user).map_err(input)?;
+    let parent = floe.id;
     super::check_memory(
-        floecrack::study::experiment::estimated_nodes(&config),
+        floecrack::study::resources::estimated_nodes(&config),
         1,
         "split",
     )?;
     output::prepare_dir(&args.out).map_err(|e| Failure::Input(e.to_string()))?;
     let mut floe =
         Floe::new(&config).map_err(|e| Failure::Run(format!("setting up the floe: {e}")))?;
-    let options = RecordOptions {
+    let record = RecordOptions {
         fields: FieldOutput::Final,
     };
-    let run = run_recorded(&mut floe, &args.out, options, |_, _| {})
+    let run = run_recorded(&config, &mut floe, &args.out, record, |_, _| {})
         .map_err(|e| Failure::Run(e.to_string()))?;
     // The pieces, whole floe included when it held, each with its parent.
     let pieces = floe.fragments();

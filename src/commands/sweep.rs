@@ -66,7 +66,7 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
     let base = sweep::line_config(&base, heights[0])?;
     output::prepare_dir(&args.out).map_err(|e| Failure::Input(e.to_string()))?;
     let jobs = jobs_or_cores(args.jobs);
-    let nodes = floecrack::study::experiment::estimated_nodes(&base);
+    let nodes = floecrack::study::resources::estimated_nodes(&base);
     super::check_memory(nodes, jobs.min(heights.len()), "sweep")?;
     if !args.quiet {
         eprintln!(

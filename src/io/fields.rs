@@ -6,10 +6,8 @@
 //! degraded stress), written by [`crate::io::vtu`]; the collection is a few lines of plain XML
 //! written here.
 
-use crate::io::config::Config;
 use crate::io::output::{OutputError, state_vtk, write_atomic};
 use crate::solver::Staggered;
-use crate::study::experiment::StepRecord;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
@@ -110,12 +108,12 @@ impl StepSeries {
     }
 
     /// Writes the solver's state after load step `index` (1-based) as
-    /// `steps/step-NNNN.vtu`.
+    /// `steps/step-NNNN.vtu`, indexed by `load` (the step's load factor, or the prescribed
+    /// displacement of a displacement-loaded run).
     pub fn write_step(
         &mut self,
         index: usize,
-        config: &Config,
-        step: &StepRecord,
+        load: f64,
         solver: &Staggered,
     ) -> Result<(), OutputError> {
         let file = format!("{STEPS_DIR}/step-{index:04}.vtu");
@@ -125,9 +123,6 @@ impl StepSeries {
             message: e.to_string(),
         })?;
         write_atomic(&path, &bytes)?;
-        let load = step
-            .load
-            .unwrap_or_else(|| config.loading.displacement.unwrap_or(0.0));
         self.entries.push(SeriesEntry { load, file });
         Ok(())
     }

@@ -3,11 +3,10 @@
 //! ParaView). Every file is written to a temporary name and renamed, so a reader never sees
 //! half a file.
 
-use crate::io::config::Config;
 use crate::io::vtu::{self, DataArray, VtuError};
 use crate::post;
+use crate::protocols::RunReport;
 use crate::solver::Staggered;
-use crate::study::experiment::{Floe, RunReport};
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -89,31 +88,6 @@ pub struct Summary<'a> {
     pub config: &'static str,
 }
 
-/// Writes `config.toml`, `fields.vtu` and, last, `summary.json` into `dir`.
-pub fn write_run(
-    dir: &Path,
-    config: &Config,
-    floe: &Floe,
-    report: &RunReport,
-) -> Result<(), OutputError> {
-    write_config(&dir.join("config.toml"), config)?;
-    write_fields(&dir.join("fields.vtu"), floe)?;
-    write_summary(&dir.join("summary.json"), report)
-}
-
-/// Writes the resolved configuration, with a header saying how to reproduce the run.
-pub fn write_config(path: &Path, config: &Config) -> Result<(), OutputError> {
-    let text = format!(
-        "# The fully resolved configuration of a floecrack {} run.\n# `floecrack run {}` reproduces it exactly.\n\n{}",
-        env!("CARGO_PKG_VERSION"),
-        path.file_name()
-            .map(|f| f.to_string_lossy())
-            .unwrap_or_default(),
-        config.to_toml()
-    );
-    write_atomic(path, text.as_bytes())
-}
-
 /// Writes `summary.json`.
 pub fn write_summary(path: &Path, report: &RunReport) -> Result<(), OutputError> {
     let summary = Summary {
@@ -160,16 +134,11 @@ pub fn write_check(path: &Path, check: &post::OnsetCheck) -> Result<(), OutputEr
     write_atomic(path, text.as_bytes())
 }
 
-/// The final fields as the bytes of a VTU file ([`crate::io::vtu`]): point data u (m,
-/// 3 components with u3 = 0), s, h (m); cell data Ψ (J/m², ½σ:ε for the element's mean
-/// thickness) and the degraded membrane stress (s²+η)·h·σ (N/m; components xx, yy, xy,
-/// averaged over the element).
-pub fn fields_vtk(floe: &Floe) -> Result<Vec<u8>, VtuError> {
-    state_vtk(floe.solver())
-}
-
-/// The fields of the solver's current state, as [`fields_vtk`] describes them; usable while a
-/// run is in progress (from its per-step callback), when only the solver is at hand.
+/// The fields of the solver's current state as the bytes of a VTU file ([`crate::io::vtu`]):
+/// point data u (m, 3 components with u3 = 0), s, h (m); cell data Ψ (J/m², ½σ:ε for the
+/// element's mean thickness) and the degraded membrane stress (s²+η)·h·σ (N/m; components
+/// xx, yy, xy, averaged over the element). Usable while a run is in progress (from its
+/// per-step callback).
 pub fn state_vtk(solver: &Staggered) -> Result<Vec<u8>, VtuError> {
     let mesh = solver.mesh();
     let el = solver.elements();
@@ -196,9 +165,9 @@ pub fn state_vtk(solver: &Staggered) -> Result<Vec<u8>, VtuError> {
     )
 }
 
-/// Writes the final fields as VTU.
-pub fn write_fields(path: &Path, floe: &Floe) -> Result<(), OutputError> {
-    let bytes = fields_vtk(floe).map_err(|e| OutputError::Write {
+/// Writes the fields of the solver's state as VTU ([`state_vtk`]).
+pub fn write_fields(path: &Path, solver: &Staggered) -> Result<(), OutputError> {
+    let bytes = state_vtk(solver).map_err(|e| OutputError::Write {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;

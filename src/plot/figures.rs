@@ -7,11 +7,13 @@
 //! bundled font of [`crate::plot`]. Every picture is encoded in memory and written
 //! atomically, so a reader never sees half an image.
 
-use crate::io::config::{Config, LoadingKind, ThicknessKind};
 use crate::io::output::{OutputError, write_atomic};
 use crate::mesh::Mesh;
+use crate::physics::thickness::ThicknessField;
 use crate::plot::{self, Area, FONT_FAMILY, Padding, diverging, padded_range, sequential};
-use crate::study::experiment::{Floe, RunReport};
+use crate::post::fragments::Fragments;
+use crate::protocols::RunReport;
+use crate::solver::Staggered;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -299,20 +301,27 @@ pub fn load_arrows(mesh: &Mesh, f: &[f64], spacing: f64) -> Vec<([f64; 2], [f64;
 }
 
 impl FloePicture {
-    /// The picture of a finished run.
-    pub fn new(floe: &Floe, report: &RunReport) -> FloePicture {
-        let solver = floe.solver();
-        let config = floe.config();
+    /// The picture of a finished run: the solver's final state, its `report`, the
+    /// `pieces` of that state and the thin-ice segments of `thickness`.
+    pub fn new(
+        solver: &Staggered,
+        labels: &Labels,
+        thickness: &ThicknessField,
+        report: &RunReport,
+        pieces: &Fragments,
+    ) -> FloePicture {
         FloePicture {
             mesh: solver.mesh().clone(),
             thickness: solver.elements().nodal_thickness.clone(),
-            intact_thickness: config.thickness.value,
+            intact_thickness: labels.intact_thickness,
             mean_thickness: report.thickness.mean,
             min_thickness: report.thickness.min,
             phase: solver.phase_field().to_vec(),
             displacement: solver.displacement().to_vec(),
-            loading: loading_label(config, report.steps.last().and_then(|s| s.load)),
-            thickness_model: thickness_label(config),
+            loading: labels
+                .loading
+                .describe(report.steps.last().and_then(|s| s.load)),
+            thickness_model: labels.thickness_model.clone(),
             outcome: outcome_label(report),
             early_stop: report.settle.is_empty()
                 && report
@@ -320,20 +329,12 @@ impl FloePicture {
                     .last()
                     .is_some_and(|s| s.load.is_some() && s.fractured && !s.converged),
             settled: report.settle.last().map(|s| s.fractured),
-            fragments: {
-                let pieces = floe.fragments();
-                if pieces.pieces.len() > 1 {
-                    pieces.pieces.into_iter().map(|p| p.rings).collect()
-                } else {
-                    Vec::new()
-                }
+            fragments: if pieces.pieces.len() > 1 {
+                pieces.pieces.iter().map(|p| p.rings.clone()).collect()
+            } else {
+                Vec::new()
             },
-            segments: floe
-                .thickness()
-                .segments
-                .iter()
-                .map(|s| [s.a, s.b])
-                .collect(),
+            segments: thickness.segments.iter().map(|s| [s.a, s.b]).collect(),
             loads: {
                 let (_, size) = bounding_box(solver.mesh());
                 let f = solver.problem().nodal_loads().unwrap_or_default();
@@ -347,44 +348,72 @@ impl FloePicture {
     }
 }
 
-/// The loading and its load in words: "tension, D = 5 mm", "shear, u2 = 50 mm" (the
-/// paper's D̄, written out: the text renderer cannot place a combining macron), "traction
-/// ramp, L = 60 kN/m" (`traction` is the last traction of a ramp, N/m, if any).
-pub fn loading_label(config: &Config, traction: Option<f64>) -> String {
-    if !config.loads.is_empty() {
-        let n = config.loads.len();
-        let what = if n == 1 {
-            "1 load".to_string()
-        } else {
-            format!("{n} loads")
-        };
-        return match traction {
-            Some(factor) => format!("{what} \u{d7} {}", significant(factor)),
-            None => what,
-        };
-    }
-    let d = config.loading.displacement.unwrap_or(0.0);
-    match config.loading.kind {
-        LoadingKind::Tension => format!("tension, D = {}", length_words(d)),
-        LoadingKind::Compression => format!("compression, D = {}", length_words(d)),
-        LoadingKind::Shear => format!("shear, u2 = {}", length_words(d)),
-        LoadingKind::TractionRamp => match traction {
-            Some(l) => format!("traction ramp, L = {} kN/m", significant(l / 1e3)),
-            None => "traction ramp".to_string(),
-        },
-    }
+/// The words of a floe's pictures, from its study: the intact thickness (top of the
+/// thickness colour bar, m), the loading and the thickness model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Labels {
+    pub intact_thickness: f64,
+    pub loading: LoadingWords,
+    /// E.g. "random network, seed 3".
+    pub thickness_model: String,
 }
 
-/// The thickness model in words.
-pub fn thickness_label(config: &Config) -> String {
-    let t = &config.thickness;
-    match t.kind {
-        ThicknessKind::Uniform => format!("uniform h = {} m", significant(t.value)),
-        ThicknessKind::Line => format!("one line of h = {} m", significant(t.height)),
-        ThicknessKind::Dfn => format!("random network, seed {}", t.seed),
-        ThicknessKind::Segments => format!("{} segments", t.segments.len()),
-        ThicknessKind::Grid => "gridded".to_string(),
-        ThicknessKind::Nodal => "nodal values".to_string(),
+/// A run's loading, as its pictures and progress lines name it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LoadingWords {
+    /// This many loads on any part of the boundary, scaled by a load factor.
+    Loads(usize),
+    /// A prescribed displacement of the paper's left edge: its name ("tension"), symbol
+    /// ("D", or "u2": the paper's D̄ written out, since the text renderer cannot place a
+    /// combining macron) and value (m).
+    Displacement {
+        name: &'static str,
+        symbol: &'static str,
+        value: f64,
+    },
+    /// The paper's traction ramp on the left edge (the load factor is L in N/m).
+    TractionRamp,
+}
+
+impl LoadingWords {
+    /// The loading and its load in words: "tension, D = 5 mm", "shear, u2 = 50 mm",
+    /// "traction ramp, L = 60 kN/m", "3 loads × 2.5" (`load` is the last load factor of a
+    /// ramp, if any).
+    pub fn describe(&self, load: Option<f64>) -> String {
+        match *self {
+            LoadingWords::Loads(n) => {
+                let what = if n == 1 {
+                    "1 load".to_string()
+                } else {
+                    format!("{n} loads")
+                };
+                match load {
+                    Some(factor) => format!("{what} \u{d7} {}", significant(factor)),
+                    None => what,
+                }
+            }
+            LoadingWords::Displacement {
+                name,
+                symbol,
+                value,
+            } => format!("{name}, {symbol} = {}", length_words(value)),
+            LoadingWords::TractionRamp => match load {
+                Some(l) => format!("traction ramp, L = {} kN/m", significant(l / 1e3)),
+                None => "traction ramp".to_string(),
+            },
+        }
+    }
+
+    /// The load of one step in words, for progress lines: "load factor 2.5",
+    /// "L = 60.0 kN/m", or the displacement loading's name.
+    pub fn step(&self, load: Option<f64>) -> String {
+        match (load, self) {
+            (Some(l), LoadingWords::Loads(_)) => format!("load factor {l}"),
+            (Some(l), _) => format!("L = {:.1} kN/m", l / 1e3),
+            (None, LoadingWords::Displacement { name, .. }) => name.to_string(),
+            (None, LoadingWords::Loads(_)) => "loads".to_string(),
+            (None, LoadingWords::TractionRamp) => "traction-ramp".to_string(),
+        }
     }
 }
 
@@ -425,7 +454,7 @@ fn length_words(metres: f64) -> String {
 }
 
 /// A number with at most three significant digits and no trailing zeros.
-fn significant(x: f64) -> String {
+pub fn significant(x: f64) -> String {
     if x == 0.0 {
         // Also for −0, which would print as "-0".
         return "0".to_string();
@@ -1196,17 +1225,26 @@ mod tests {
         assert_eq!(significant(2.5e-5), "0.000025");
         assert_eq!(length_words(5e-3), "5 mm");
         assert_eq!(length_words(2.5), "2.5 m");
-        let mut config = Config::default();
         assert_eq!(
-            loading_label(&config, Some(60000.0)),
+            LoadingWords::TractionRamp.describe(Some(60000.0)),
             "traction ramp, L = 60 kN/m"
         );
-        config.loading.kind = LoadingKind::Tension;
-        config.loading.displacement = Some(5e-3);
-        assert_eq!(loading_label(&config, None), "tension, D = 5 mm");
-        config.loading.kind = LoadingKind::Shear;
-        config.loading.displacement = Some(5e-2);
-        assert_eq!(loading_label(&config, None), "shear, u2 = 50 mm");
+        let tension = LoadingWords::Displacement {
+            name: "tension",
+            symbol: "D",
+            value: 5e-3,
+        };
+        assert_eq!(tension.describe(None), "tension, D = 5 mm");
+        let shear = LoadingWords::Displacement {
+            name: "shear",
+            symbol: "u2",
+            value: 5e-2,
+        };
+        assert_eq!(shear.describe(None), "shear, u2 = 50 mm");
+        assert_eq!(
+            LoadingWords::Loads(3).describe(Some(2.5)),
+            "3 loads \u{d7} 2.5"
+        );
         assert_eq!(outcome_words(Some(55000.0), true), "critical load 55 kN/m");
         assert_eq!(outcome_words(None, false), "not fractured");
         assert_eq!(

@@ -5,6 +5,12 @@
 //! by the load factor), and the weights of the force they report as the step's `reaction`
 //! ([`crate::post::elastic_force`]). Nothing here knows the configuration.
 
+pub mod report;
+mod run;
+
+pub use report::RunReport;
+pub use run::{Protocol, RampProtocol, final_fragments, run};
+
 use crate::physics::material::Split;
 use crate::post;
 use crate::problem::Problem;

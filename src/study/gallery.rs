@@ -184,7 +184,7 @@ pub fn check_config(base: &Config) -> Result<(), GalleryError> {
 
 /// The title of `gallery.png`.
 fn gallery_title(base: &Config) -> String {
-    let loading = figures::loading_label(base, None);
+    let loading = crate::study::experiment::loading_words(base).describe(None);
     let equation = match base.loading.kind {
         LoadingKind::Tension | LoadingKind::Compression => "eq. 11",
         LoadingKind::Shear => "eq. 12",
@@ -237,9 +237,9 @@ pub fn run_gallery(
                 let result = output::prepare_dir(&dir)
                     .map_err(RecordError::from)
                     .and_then(|()| {
-                        let mut floe =
-                            Floe::new(&seed_config(base, seed)).map_err(RecordError::Setup)?;
-                        run_recorded(&mut floe, &dir, record, |_, _| {})
+                        let config = seed_config(base, seed);
+                        let mut floe = Floe::new(&config).map_err(RecordError::Setup)?;
+                        run_recorded(&config, &mut floe, &dir, record, |_, _| {})
                     });
                 on_floe_done(seed, &result);
                 (seed, result)
@@ -257,7 +257,7 @@ pub fn run_gallery(
     if !failures.is_empty() {
         return Err(GalleryError::Floes(failures));
     }
-    output::write_config(&out.join("config.toml"), base)?;
+    crate::io::config::write_config(&out.join("config.toml"), base)?;
     let headings: Vec<String> = runs
         .iter()
         .map(|(seed, _)| format!("seed {seed}"))

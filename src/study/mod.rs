@@ -13,4 +13,6 @@ pub mod experiment;
 pub mod gallery;
 pub mod record;
 pub mod report;
+pub mod resources;
+pub mod split;
 pub mod stats;

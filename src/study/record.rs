@@ -4,13 +4,14 @@
 //! `summary.json`. `floecrack run` and every floe of `floecrack gallery` are recorded this
 //! way, so their folders look alike.
 
-use crate::io::config::LoadingKind;
+use crate::io::config::{Config, write_config};
 use crate::io::fields::{COLLECTION_FILE, FieldOutput, STEPS_DIR, StepSeries};
 use crate::io::output::{self, OutputError};
 use crate::plot::figures::{self, FigureError, FloePicture};
 use crate::post::fragments;
+use crate::protocols::{Protocol, RunReport, StepRecord};
 use crate::solver::SolverError;
-use crate::study::experiment::{Floe, RunReport, StepRecord};
+use crate::study::experiment::Floe;
 use std::path::Path;
 
 /// What a recorded run writes besides `config.toml` and `summary.json`.
@@ -65,11 +66,12 @@ pub fn clear_run_files(dir: &Path) -> Result<(), OutputError> {
     output::remove_earlier(dir, &RUN_FILES, "run")
 }
 
-/// Runs `floe` (freshly set up) and writes its outputs into `dir` (which must exist and be
-/// writable, see [`output::prepare_dir`]). `on_step` sees every load step as it finishes
+/// Runs `floe` (freshly set up from `config`) and writes its outputs into `dir` (which must
+/// exist and be writable, see [`output::prepare_dir`]); `config.toml` records `config`. `on_step` sees every load step as it finishes
 /// (its 1-based index and record), to report progress. `summary.json` is written last, so its
 /// presence means the run completed.
 pub fn run_recorded(
+    config: &Config,
     floe: &mut Floe,
     dir: &Path,
     options: RecordOptions,
@@ -86,7 +88,7 @@ pub fn run_recorded(
             let _ = std::fs::remove_dir(&steps);
         }
     }
-    let config = &floe.config().clone();
+    let displacement = config.loading.displacement.unwrap_or(0.0);
     let mut series = if options.fields.writes_steps() {
         Some(StepSeries::create(dir)?)
     } else {
@@ -100,7 +102,7 @@ pub fn run_recorded(
             on_step(index, step);
             if let Some(series) = series.as_mut()
                 && series_error.is_none()
-                && let Err(e) = series.write_step(index, config, step, solver)
+                && let Err(e) = series.write_step(index, step.load.unwrap_or(displacement), solver)
             {
                 series_error = Some(e);
             }
@@ -112,7 +114,7 @@ pub fn run_recorded(
     if let Some(series) = &series {
         series.write_collection()?;
     }
-    let picture = write_outputs(floe, &report, dir, options.fields.writes_final())?;
+    let picture = write_outputs(config, floe, &report, dir, options.fields.writes_final())?;
     Ok(RecordedRun { report, picture })
 }
 
@@ -122,11 +124,12 @@ pub const MESH_FILE: &str = "mesh.msh";
 /// The file a record writes the nodal thickness of a floe given in memory to.
 pub const THICKNESS_FILE: &str = "thickness.csv";
 
-/// The configuration `config.toml` records for `floe`: its own, with a mesh or nodal
-/// thickness given in memory written into `dir` ([`MESH_FILE`], [`THICKNESS_FILE`]) and
-/// named relative to it, so that `floecrack run dir/config.toml` runs the same floe.
-fn recorded_config(floe: &Floe, dir: &Path) -> Result<crate::io::config::Config, OutputError> {
-    let mut config = floe.config().clone();
+/// The configuration `config.toml` records for `floe` (set up from `config`): `config`, with
+/// a mesh or nodal thickness given in memory written into `dir` ([`MESH_FILE`],
+/// [`THICKNESS_FILE`]) and named relative to it, so that `floecrack run dir/config.toml`
+/// runs the same floe.
+fn recorded_config(config: &Config, floe: &Floe, dir: &Path) -> Result<Config, OutputError> {
+    let mut config = config.clone();
     if floe.mesh_in_memory() {
         let path = dir.join(MESH_FILE);
         let text =
@@ -146,31 +149,41 @@ fn recorded_config(floe: &Floe, dir: &Path) -> Result<crate::io::config::Config,
     Ok(config)
 }
 
-/// Writes the outputs of a finished run of `floe` (its `report`) into `dir`: `config.toml`
+/// Writes the outputs of a finished run of `floe` (set up from `config`; its `report`) into
+/// `dir`: `config.toml`
 /// (and the mesh and nodal thickness of a floe given in memory, [`MESH_FILE`] and
 /// [`THICKNESS_FILE`]), with `fields` `fields.vtu`, the pictures, `fragments.geojson` when the floe broke and,
 /// last, `summary.json`. Returns the picture of the final state. [`run_recorded`] ends with
 /// it; a caller that ran the floe itself (the Python bindings) writes the same files.
 pub fn write_outputs(
+    config: &Config,
     floe: &Floe,
     report: &RunReport,
     dir: &Path,
     fields: bool,
 ) -> Result<FloePicture, RecordError> {
-    let config = floe.config();
-    output::write_config(&dir.join("config.toml"), &recorded_config(floe, dir)?)?;
+    write_config(
+        &dir.join("config.toml"),
+        &recorded_config(config, floe, dir)?,
+    )?;
     if fields {
-        output::write_fields(&dir.join("fields.vtu"), floe)?;
+        output::write_fields(&dir.join("fields.vtu"), floe.solver())?;
     }
-    let picture = FloePicture::new(floe, report);
+    let pieces = floe.fragments();
+    let picture = FloePicture::new(
+        floe.solver(),
+        floe.labels(),
+        floe.thickness(),
+        report,
+        &pieces,
+    );
     figures::write_thickness_png(&dir.join("thickness.png"), &picture)?;
     figures::write_phase_png(&dir.join("phase.png"), &picture)?;
-    if config.loading.kind == LoadingKind::TractionRamp {
+    if matches!(floe.protocol(), Protocol::Ramp(_)) {
         figures::write_ramp_png(&dir.join("ramp.png"), report, &picture.thickness_model)?;
     }
     if report.fractured || report.fragments.count > 1 || !report.fragments.cracks.is_empty() {
         // The pieces and cracks in the floe's own frame (a GeoJSON floe's coordinates).
-        let pieces = floe.fragments();
         let mut text =
             serde_json::to_string_pretty(&fragments::geojson(&pieces, None)).map_err(|e| {
                 OutputError::Write {
