@@ -250,7 +250,7 @@ pub struct ContactRecord {
     pub overlap: f64,
 }
 
-/// Elastic and fracture constants (MODEL.md).
+/// Elastic and fracture constants (docs/model.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MaterialConfig {
@@ -266,7 +266,7 @@ pub struct MaterialConfig {
     pub residual_stiffness: f64,
     pub lame: Lame,
     pub psi: PsiForm,
-    /// The tension–compression split of Ψ (MODEL.md, Tension–compression split).
+    /// The tension–compression split of Ψ (docs/model.md, Tension–compression split).
     pub split: Split,
     /// How the split enters the displacement half-step.
     pub split_mode: SplitMode,
@@ -320,7 +320,7 @@ impl From<&MaterialConfig> for crate::material::Material {
     }
 }
 
-/// Which thickness model (MODEL.md, Stochastic thickness).
+/// Which thickness model (docs/model.md, Stochastic thickness).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ThicknessKind {
@@ -411,7 +411,7 @@ impl Default for ThicknessConfig {
     }
 }
 
-/// Right-edge condition (MODEL.md, Boundary conditions).
+/// Right-edge condition (docs/model.md, Boundary conditions).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RightEdge {
@@ -439,7 +439,7 @@ impl Default for BoundaryConfig {
     }
 }
 
-/// The load on the left edge (MODEL.md, Boundary conditions).
+/// The load on the left edge (docs/model.md, Boundary conditions).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum LoadingKind {
@@ -477,7 +477,7 @@ pub struct LoadingConfig {
     /// ϵ of the traction ramp's load steps (default: `solver.tolerance`).
     pub tolerance: Option<f64>,
     /// The traction ramp's steps also stop only when the contraction's error estimate
-    /// change·ρ/(1 − ρ) is below ϵ (MODEL.md, Staggered minimisation).
+    /// change·ρ/(1 − ρ) is below ϵ (docs/model.md, Staggered minimisation).
     pub rate_aware: bool,
     /// How accurately the iterative linear solves of the traction ramp's steps solve.
     pub inner_tolerance: InnerTolerance,
@@ -549,7 +549,7 @@ impl Default for SolverConfig {
     }
 }
 
-/// The tests of complete fracture (MODEL.md, Critical stress).
+/// The tests of complete fracture (docs/model.md, Critical stress).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FractureConfig {
@@ -560,7 +560,7 @@ pub struct FractureConfig {
     /// Displacement loading: fracture needs the reaction below this fraction of the intact one.
     pub residual_fraction: f64,
     /// Traction ramp: once the critical load is found, settle the crack under displacement
-    /// control of the loaded dofs (MODEL.md, Settled cracks), and report that state.
+    /// control of the loaded dofs (docs/model.md, Settled cracks), and report that state.
     pub settle: bool,
     /// A settle step that has separated the floe ends when the total potential falls by less
     /// than this fraction over ten iterations (0: iterate to convergence).
@@ -1016,7 +1016,7 @@ impl Config {
             ));
         }
         if s.elasticity_solver == ElasticitySolver::Multigrid {
-            // The hierarchy is the structured mesh's nested coarse meshes (MODEL.md,
+            // The hierarchy is the structured mesh's nested coarse meshes (docs/model.md,
             // Multigrid): no other mesh has one.
             if self.mesh.kind != MeshKind::Structured {
                 let kind = match self.mesh.kind {
@@ -1181,7 +1181,7 @@ impl Config {
     /// The fragment options of `[fracture]` for a mesh of `cell_size` (m) cells.
     pub fn fragment_options(&self, cell_size: f64) -> crate::post::fragments::FragmentOptions {
         // AT1's crack band is compact, |x| ≤ 2ℓ₀ = 4ℓ either side, twice the 4ℓ across that
-        // the defaults assume for AT2's exp(−|x|/(2ℓ)) (MODEL.md, AT1): islands inside it are
+        // the defaults assume for AT2's exp(−|x|/(2ℓ)) (docs/model.md, AT1): islands inside it are
         // measured against a band of 2ℓ's.
         let band_length = match self.material.model {
             FractureModel::At2 => self.material.length_scale,

@@ -1,5 +1,5 @@
 //! The paper's experiments from a configuration: the floe of `[floe]`, `[mesh]` and
-//! `[thickness]` as a [`Problem`] with the right edge held and the left edge loaded (MODEL.md,
+//! `[thickness]` as a [`Problem`] with the right edge held and the left edge loaded (docs/model.md,
 //! Boundary conditions), run by a protocol of [`crate::protocols`]: a displacement-loaded
 //! run (eqs. 11, 12) or the traction ramp of section 3.3 (eq. 13).
 
@@ -1012,7 +1012,7 @@ pub fn band_cell_size(mesh: &Mesh, field: &ThicknessField) -> Option<f64> {
 }
 
 /// The discrete AT2 cost of a straight crack per metre, in units of G, on P1 elements of size
-/// `h` (MODEL.md, Reference values; AT1's profile differs and is not covered): away from the crack d = 1 − s solves the three-point
+/// `h` (docs/model.md, Reference values; AT1's profile differs and is not covered): away from the crack d = 1 − s solves the three-point
 /// recurrence a(d_{k−1} + d_{k+1}) + b d_k = 0 of the 1D energy, so d_k = r^k and the cost is
 /// b + 2ar; 1.233 at 5 m cells with ℓ = 1 m and the consistent mass, 1.601 lumped.
 pub fn discrete_crack_cost(h: f64, l: f64, mass: crate::problem::PhaseMass) -> f64 {
@@ -1229,7 +1229,7 @@ mod tests {
 
     #[test]
     fn discrete_crack_costs_are_the_model_values() {
-        // MODEL.md: 1.233 G, 1.063 G, 1.010 G at 5, 2.5, 1 m cells (consistent), 1.601 G at
+        // docs/model.md: 1.233 G, 1.063 G, 1.010 G at 5, 2.5, 1 m cells (consistent), 1.601 G at
         // 5 m lumped; quoted to four digits.
         for (h, cost) in [(5.0, 1.233), (2.5, 1.063), (1.0, 1.010)] {
             assert!((discrete_crack_cost(h, 1.0, PhaseMass::Consistent) - cost).abs() < 5e-4);

@@ -1,6 +1,6 @@
 //! floecrack: phase-field brittle fracture of sea-ice floes (Dinh, Giannakis, Slawinska,
 //! Stadler, "Phase-field Models of Floe Fracture in Sea Ice"). The model and every convention
-//! (units, signs, the paper's ambiguities settled) are those of `docs/MODEL.md`.
+//! (units, signs, the paper's ambiguities settled) are those of `docs/model.md`.
 //!
 //! The numerics take data, not the configuration. The data flow is one way:
 //! [`geometry`] (floe outlines, validated polygons with holes) → [`mesh`] (a validated

@@ -1,4 +1,4 @@
-//! Elastic and fracture constants (MODEL.md, Unknowns and energy).
+//! Elastic and fracture constants (docs/model.md, Unknowns and energy).
 //!
 //! Lamé parameters are stored per metre of thickness (Pa); the floe's λ(x) = h(x)·λ and
 //! μ(x) = h(x)·μ (eq. 8) in N/m. Strains are `[ε11, ε22, ε12]` (tensor shear component).
@@ -9,7 +9,7 @@ pub mod split;
 
 pub use split::{Split, SplitMode, SplitResponse};
 
-/// The paper's constants (MODEL.md): E in Pa, ν, G in J/m², ℓ in m, η.
+/// The paper's constants (docs/model.md): E in Pa, ν, G in J/m², ℓ in m, η.
 pub const PAPER_YOUNGS_MODULUS: f64 = 9e9;
 pub const PAPER_POISSON_RATIO: f64 = 0.3;
 pub const PAPER_TOUGHNESS: f64 = 10.0;
@@ -19,7 +19,7 @@ pub const PAPER_RESIDUAL_STIFFNESS: f64 = 1e-6;
 /// masses of fragments).
 pub const ICE_DENSITY: f64 = 917.0;
 
-/// How the Lamé parameters follow from E and ν (MODEL.md, Unknowns and energy).
+/// How the Lamé parameters follow from E and ν (docs/model.md, Unknowns and energy).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Lame {
@@ -29,7 +29,7 @@ pub enum Lame {
     PlaneStress,
 }
 
-/// Which energy density drives the phase field (MODEL.md, Unknowns and energy).
+/// Which energy density drives the phase field (docs/model.md, Unknowns and energy).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum PsiForm {
@@ -39,7 +39,7 @@ pub enum PsiForm {
     PaperLiteral,
 }
 
-/// The crack-surface energy of the phase field (MODEL.md, AT1), d = 1 − s, ℓ₀ = 2ℓ.
+/// The crack-surface energy of the phase field (docs/model.md, AT1), d = 1 − s, ℓ₀ = 2ℓ.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum FractureModel {
@@ -50,7 +50,7 @@ pub enum FractureModel {
     At1,
 }
 
-/// How the toughness follows the thickness (MODEL.md, Toughness scaling).
+/// How the toughness follows the thickness (docs/model.md, Toughness scaling).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ToughnessScaling {
@@ -76,22 +76,22 @@ pub struct Material {
     /// Which Ψ drives the phase field (without a split; with one, Ψ⁺ drives it and `psi`
     /// must be `Consistent`: the configuration refuses the pair).
     pub psi: PsiForm,
-    /// The tension–compression split of Ψ (MODEL.md, Tension–compression split).
+    /// The tension–compression split of Ψ (docs/model.md, Tension–compression split).
     pub split: Split,
     /// How a split enters the displacement half-step (unused without a split).
     pub split_mode: SplitMode,
     /// ρ, kg/m³.
     pub density: f64,
-    /// The crack-surface energy: AT2 (the paper's) or AT1 (MODEL.md, AT1).
+    /// The crack-surface energy: AT2 (the paper's) or AT1 (docs/model.md, AT1).
     pub model: FractureModel,
-    /// How G varies with the thickness (MODEL.md, Toughness scaling).
+    /// How G varies with the thickness (docs/model.md, Toughness scaling).
     pub toughness_scaling: ToughnessScaling,
     /// h_ref of the thickness scaling, m.
     pub reference_thickness: f64,
 }
 
 impl Default for Material {
-    /// The paper's ice (MODEL.md): E = 9e9 Pa, ν = 0.3 with eq. 8's λ, G = 10 J/m², ℓ = 1 m,
+    /// The paper's ice (docs/model.md): E = 9e9 Pa, ν = 0.3 with eq. 8's λ, G = 10 J/m², ℓ = 1 m,
     /// η = 1e-6, Ψ = ½σ:ε.
     fn default() -> Self {
         Material::new(PAPER_YOUNGS_MODULUS, PAPER_POISSON_RATIO, Lame::Paper)
@@ -154,7 +154,7 @@ impl Material {
     }
 
     /// Ψ⁺, Ψ⁻, their stresses and the tangent of Ψ⁺ for the strain `e`, per metre of
-    /// thickness (MODEL.md, Tension–compression split).
+    /// thickness (docs/model.md, Tension–compression split).
     pub fn split_response(&self, e: [f64; 3]) -> SplitResponse {
         split::response(self.split, self.lambda, self.mu, e)
     }
@@ -204,7 +204,7 @@ impl Material {
     }
 
     /// The peak stress of the homogeneous uniaxial damage branch for h = 1 and η → 0:
-    /// (9/16)·sqrt(E'G/(6ℓ)), N/m (MODEL.md, Reference values).
+    /// (9/16)·sqrt(E'G/(6ℓ)), N/m (docs/model.md, Reference values).
     pub fn homogeneous_peak_stress(&self) -> f64 {
         9.0 / 16.0 * (self.uniaxial_modulus() * self.toughness / (6.0 * self.length_scale)).sqrt()
     }
@@ -216,7 +216,7 @@ mod tests {
 
     #[test]
     fn reference_moduli_and_peaks() {
-        // MODEL.md reference values, quoted to four digits.
+        // docs/model.md reference values, quoted to four digits.
         let paper = Material::default();
         assert!((paper.uniaxial_modulus() / 9.890e9 - 1.0).abs() < 1e-4);
         assert!((paper.homogeneous_peak_stress() / 72.22e3 - 1.0).abs() < 1e-4);

@@ -1,5 +1,5 @@
 //! A floe problem as data: the mesh, the thickness, the material, the model's options, the
-//! Dirichlet conditions and the loads (MODEL.md). Nothing here knows the configuration file:
+//! Dirichlet conditions and the loads (docs/model.md). Nothing here knows the configuration file:
 //! the paper's experiments build a [`Problem`] in `experiment`, and any program can build one
 //! in code.
 //!
@@ -214,7 +214,7 @@ pub enum Support {
     #[default]
     Held,
     /// By nothing (a floe in the pack): the net force and torque of the loads are balanced by
-    /// the floe's rigid-body acceleration (inertia relief, MODEL.md), and three dofs are
+    /// the floe's rigid-body acceleration (inertia relief, docs/model.md), and three dofs are
     /// pinned to remove the rigid motions, whose reactions then vanish. No Dirichlet
     /// condition is allowed.
     Free,

@@ -1,6 +1,6 @@
 //! The experiment protocols as functions over a solver: displacement loading to a converged
 //! state, and the traction ramp (or its bisection) to the first load factor at which a
-//! fracture test holds (MODEL.md, Critical stress). They take a [`Staggered`] set up for a
+//! fracture test holds (docs/model.md, Critical stress). They take a [`Staggered`] set up for a
 //! [`crate::problem::Problem`] whose loads are the unit load case (the protocol scales them
 //! by the load factor), and the weights of the force they report as the step's `reaction`
 //! ([`crate::post::elastic_force`]). Nothing here knows the configuration.
@@ -55,7 +55,7 @@ pub const CONTRACTION_COEFFICIENT: f64 = 0.42;
 /// The adaptive search aims its next probe at this fraction of the predicted critical load.
 pub const PROBE_FRACTION: f64 = 0.9;
 
-/// How a traction ramp's step iterates once the floe has started to break (MODEL.md,
+/// How a traction ramp's step iterates once the floe has started to break (docs/model.md,
 /// Critical stress).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -72,7 +72,7 @@ pub enum Breaking {
 }
 
 /// ω of [`Breaking::Accelerated`]'s over-relaxed iterates (measured on the uniform and
-/// random floes, MODEL.md, Critical stress).
+/// random floes, docs/model.md, Critical stress).
 pub const RELAXATION_FACTOR: f64 = 3.0;
 
 /// The growing changes in a row after which [`Breaking::Accelerated`] over-relaxes.
@@ -91,7 +91,7 @@ pub const RUNAWAY_ITERATIONS: usize = 3;
 /// a floe breaking through has no equilibrium, and its max|u| grows without bound (the
 /// paper's test waits for 1 m, about 150× the first). Over every iteration of the paper
 /// study's holding steps on the ensembles' default path, max|u| rose up to 2.35× while the
-/// verdict's other conditions held (MODEL.md): a factor of 2 would have misjudged a floe.
+/// verdict's other conditions held (docs/model.md): a factor of 2 would have misjudged a floe.
 pub const RUNAWAY_DISPLACEMENT_FACTOR: f64 = 10.0;
 
 /// The coarsest mesh on which [`Breaking::Accelerated`] is used, as cell size over ℓ
@@ -102,7 +102,7 @@ pub const RUNAWAY_DISPLACEMENT_FACTOR: f64 = 10.0;
 /// floes broken that the paper's test lets hold). Coarser meshes run as [`Breaking::Plain`].
 pub const ACCELERATED_MAX_CELL_OVER_LENGTH: f64 = 5.0;
 
-/// How each load step starts (MODEL.md, Staggered minimisation).
+/// How each load step starts (docs/model.md, Staggered minimisation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StartFrom {
@@ -512,7 +512,7 @@ fn load_step_measured(
     ))
 }
 
-/// The elastic check (MODEL.md, The elastic check): the intact floe (s = 1) solved once at
+/// The elastic check (docs/model.md, The elastic check): the intact floe (s = 1) solved once at
 /// load factor 1, no staggered iterations, and its AT1 onset ratio
 /// ([`post::onset_check`]). Leaves the solver in that elastic state.
 pub fn check_elastic(solver: &mut Staggered) -> Result<post::OnsetCheck, SolverError> {
@@ -594,7 +594,7 @@ pub struct SettleOptions {
     pub max_overload: f64,
     /// A step that has separated the floe also ends when the total potential has fallen by
     /// less than this fraction of itself over the last [`PLATEAU_WINDOW`] iterations (the
-    /// crack has formed; what remains is a slow drift of the band, MODEL.md, Settled
+    /// crack has formed; what remains is a slow drift of the band, docs/model.md, Settled
     /// cracks); 0 iterates every step to convergence.
     pub plateau: f64,
 }
@@ -611,7 +611,7 @@ pub struct SettleOutcome {
     pub separated: bool,
 }
 
-/// The crack a load-controlled floe actually forms (MODEL.md, Settled cracks): from `held`
+/// The crack a load-controlled floe actually forms (docs/model.md, Settled cracks): from `held`
 /// (the last load factor that held and its snapshot, committed irreversibility data
 /// included; `None` when the first load broke the floe, and then the intact elastic state
 /// at `critical`), the dofs that carry the problem's

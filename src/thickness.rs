@@ -1,4 +1,4 @@
-//! The ice thickness field h(x) in m (MODEL.md, Stochastic thickness): a floe of intact
+//! The ice thickness field h(x) in m (docs/model.md, Stochastic thickness): a floe of intact
 //! thickness h0 with thin-ice line segments, each mollified into a band.
 //!
 //! h_i(x) = h0 − (h0 − H_i) exp(−ξ²/(2σ)), ξ = max(0, d_i(x) − d_m), and
@@ -15,7 +15,7 @@ pub const PAPER_MOLLIFIER_SPREAD: f64 = 5.0;
 /// The default thickness floor h_min, m.
 pub const DEFAULT_FLOOR: f64 = 1e-3;
 
-/// Where the thickness is sampled (MODEL.md, Discretisation).
+/// Where the thickness is sampled (docs/model.md, Discretisation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Sampling {
@@ -229,7 +229,7 @@ impl ThicknessField {
     }
 }
 
-/// The distributions of the paper's random network (MODEL.md, Stochastic thickness).
+/// The distributions of the paper's random network (docs/model.md, Stochastic thickness).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Network {
     /// The rectangle the centres are drawn in: x range, y range, m.

@@ -1,4 +1,4 @@
-//! The tension–compression split (MODEL.md, Tension–compression split): the Newton solve of
+//! The tension–compression split (docs/model.md, Tension–compression split): the Newton solve of
 //! the full split, the homogeneous branches against their closed forms and root finders,
 //! tension against compression, and the configuration keys.
 
@@ -131,7 +131,7 @@ fn split_parts(m: &Material, split: Split, e1: f64, e2: f64) -> (f64, [f64; 4]) 
                 l * neg(tr) + 2.0 * mu * neg(e2),
             ],
         ),
-        Split::None => unreachable!("the branch of no split is MODEL.md's closed form"),
+        Split::None => unreachable!("the branch of no split is docs/model.md's closed form"),
     }
 }
 
@@ -177,7 +177,7 @@ fn branch(m: &Material, split: Split, mode: SplitMode, e1: f64) -> (f64, f64) {
     }
 }
 
-/// The no-split peak strain e_c = 1/sqrt(6ℓE′/G) (MODEL.md, Reference values).
+/// The no-split peak strain e_c = 1/sqrt(6ℓE′/G) (docs/model.md, Reference values).
 fn peak_strain_no_split(m: &Material) -> f64 {
     1.0 / (6.0 * m.length_scale * m.uniaxial_modulus() / m.toughness).sqrt()
 }
@@ -258,7 +258,7 @@ fn homogeneous_ramp(
 fn homogeneous_uniaxial_branches_match_the_homogeneous_equations() {
     let m = Material::default();
     let tension_peak = m.homogeneous_peak_stress();
-    // The hybrid branch in closed form (MODEL.md): in uniaxial compression tr ε < 0, so
+    // The hybrid branch in closed form (docs/model.md): in uniaxial compression tr ε < 0, so
     // Ψ⁺ = μ ε_dev:ε_dev = ½μ(1+ν′)²e² = Ψ·μ(1+ν′)²/E′ (0.714 Ψ > Ψ⁻: no reset), and the
     // peak scales by sqrt(E′/(μ(1+ν′)²)) = 1.1832 for the paper's ice: 85.45 kN/m. The full
     // volumetric–deviatoric branch has the same peak: σ22 = 0 gives σ11 = σ11 − σ22 =

@@ -127,7 +127,7 @@ fn every_documented_command_runs_on_a_coarse_mesh() {
 
 #[test]
 fn the_homogeneous_example_breaks_at_the_exact_peak_stress() {
-    // MODEL.md: the homogeneous floe's peak traction is 72.22 kN/m; a ramp in 1 kN/m steps
+    // docs/model.md: the homogeneous floe's peak traction is 72.22 kN/m; a ramp in 1 kN/m steps
     // holds at 72 and breaks at 73 kN/m, and the state stays homogeneous (min s = max s up
     // to the solver tolerance 1e-6) at every step before.
     let dir = tempfile::tempdir().expect("a temporary folder");

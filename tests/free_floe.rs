@@ -1,6 +1,6 @@
 //! Free-floating floes (`Support::Free`): inertia relief balances the loads' net force and
 //! torque by the rigid-body acceleration, three pinned dofs remove the rigid motions, and
-//! their reactions vanish, so the pins do not load the floe (MODEL.md, Free floes).
+//! their reactions vanish, so the pins do not load the floe (docs/model.md, Free floes).
 
 use floecrack::material::Material;
 use floecrack::mesh::{Diagonal, Mesh};

@@ -1,5 +1,5 @@
 //! AT1, the irreversibility constraints and the toughness scaling against exact solutions
-//! (MODEL.md, AT1, Irreversibility, Toughness scaling): the homogeneous uniaxial floe (roller
+//! (docs/model.md, AT1, Irreversibility, Toughness scaling): the homogeneous uniaxial floe (roller
 //! right edge, natural phase condition: the discrete state is exactly homogeneous on any
 //! mesh, so a coarse one suffices), and a thin-line floe loaded, unloaded and reloaded.
 
@@ -77,7 +77,7 @@ fn stress(solver: &Staggered) -> f64 {
 }
 
 /// The AT1 onset strain of uniaxial stress, e_c = sqrt(3G/(8ℓ₀hE′)), ℓ₀ = 2ℓ: h·Ψ =
-/// ½hE′e² reaches 3G/(16ℓ₀) there (MODEL.md, AT1).
+/// ½hE′e² reaches 3G/(16ℓ₀) there (docs/model.md, AT1).
 fn at1_onset_strain(m: &Material, h0: f64) -> f64 {
     (3.0 * m.toughness / (8.0 * 2.0 * m.length_scale * h0 * m.uniaxial_modulus())).sqrt()
 }
@@ -85,7 +85,7 @@ fn at1_onset_strain(m: &Material, h0: f64) -> f64 {
 #[test]
 fn at1_homogeneous_floe_follows_the_exact_branch() {
     // Below the onset the bound s ≤ 1 is active (the unconstrained s would exceed 1), so s is
-    // exactly 1; above it s = 3G/(16ℓ₀hΨ) = (e_c/e)² and σ = (s² + η)hE′e (MODEL.md, AT1).
+    // exactly 1; above it s = 3G/(16ℓ₀hΨ) = (e_c/e)² and σ = (s² + η)hE′e (docs/model.md, AT1).
     let material = at1();
     let (e_modulus, g, l0, eta) = (
         material.uniaxial_modulus(),
@@ -180,7 +180,7 @@ fn at1_ramp_holds_at_136_and_breaks_at_137_kn_per_m() {
 fn thickness_scaled_toughness_moves_the_peak_from_root_h_to_h() {
     // AT2's homogeneous peak is (9/16)·sqrt(hE′G/(6ℓ)): with G fixed √h times the h = 1
     // peak of 72.22 kN/m, with G = G_ref·h/h_ref h times it. At h = 0.25: 36.11 and
-    // 18.06 kN/m, bracketed by a 0.5 kN/m ramp (MODEL.md, Toughness scaling).
+    // 18.06 kN/m, bracketed by a 0.5 kN/m ramp (docs/model.md, Toughness scaling).
     let peak = Material::default().homogeneous_peak_stress();
     for (scaling, expected, holds, breaks) in [
         (ToughnessScaling::None, peak * 0.5, 36.0e3, 36.5e3),
@@ -399,12 +399,12 @@ fn thin_line_crack_stays_through_unloading() {
         match (irreversibility, mass) {
             // The bound holds s ≤ s_committed exactly: s never rises, not even by round-off.
             (Irreversibility::Bound, _) => assert_eq!(run.rise, 0.0, "{case}"),
-            // With the lumped mass the phase matrix is an M-matrix (MODEL.md): s decreases
+            // With the lumped mass the phase matrix is an M-matrix (docs/model.md): s decreases
             // as H grows, so s can rise only by the iteration error, ϵ·ρ/(1 − ρ) with
             // ϵ = 1e-7 (1e-5 leaves room for contraction factors up to 0.99).
             (_, PhaseMass::Lumped) => assert!(run.rise < 1e-5, "{case}: {}", run.rise),
             // With the consistent mass H is monotone but s is not: as the crack forms, the
-            // overshoot s > 1 beside it (MODEL.md) raises s at nearby nodes (measured
+            // overshoot s > 1 beside it (docs/model.md) raises s at nearby nodes (measured
             // 0.23). Once H stops growing, s is the same solve again: no rise beyond ϵ.
             _ => {
                 assert!(run.rise > 0.01, "{case}: {}", run.rise);
@@ -436,7 +436,7 @@ fn thin_line_crack_stays_through_unloading() {
 }
 
 /// The closed-form AT1 onset traction of uniform ice of thickness h0 with toughness G_t:
-/// σ_c = sqrt(3G_t·h0E′/(8ℓ₀)), ℓ₀ = 2ℓ (MODEL.md, AT1).
+/// σ_c = sqrt(3G_t·h0E′/(8ℓ₀)), ℓ₀ = 2ℓ (docs/model.md, AT1).
 fn at1_onset_stress(m: &Material, g_t: f64, h0: f64) -> f64 {
     (3.0 * g_t * h0 * m.uniaxial_modulus() / (8.0 * 2.0 * m.length_scale)).sqrt()
 }
@@ -651,7 +651,7 @@ fn bad_values_of_the_new_keys_exit_2_naming_key_and_value() {
 #[test]
 fn a_settled_crack_keeps_the_bound_of_the_last_load_held() {
     // The traction ramp on the thin-line floe with the bound, then the settled crack
-    // (MODEL.md, Settled cracks): settle builds a new solver, which must start from the held
+    // (docs/model.md, Settled cracks): settle builds a new solver, which must start from the held
     // snapshot's committed phase field, so that every settled s stays below the held s
     // node by node (exactly: the bound holds the value itself).
     let mut c = Config::default();

@@ -1,5 +1,5 @@
 //! The numerical options that no other test touches: `solver.early_stop`, `solver.start` and
-//! `solver.phase_mass` on a floe that breaks (MODEL.md, Staggered minimisation). The
+//! `solver.phase_mass` on a floe that breaks (docs/model.md, Staggered minimisation). The
 //! thickness sampling is checked in `fem`'s unit tests, the lumped crack cost in
 //! `verification`.
 
@@ -32,7 +32,7 @@ fn early_stop_and_reset_keep_the_critical_load() {
     let reference = small_ramp(&[]);
     let critical = reference.critical_load.expect("the small floe breaks");
     let steps = reference.steps.len();
-    // Without early stop the breaking step runs on into the runaway (MODEL.md: the only
+    // Without early stop the breaking step runs on into the runaway (docs/model.md: the only
     // equilibrium left is held by η); the fracture test still holds at its end, since the
     // broken state only drifts further. Every load held converges to the same equilibrium,
     // so the ramp is the same up to the breaking step.
@@ -86,7 +86,7 @@ fn lumped_phase_mass_keeps_the_phase_field_in_bounds_on_a_breaking_floe() {
             step.max_phase
         );
     }
-    // The consistent mass on the same floe overshoots far below 0 once it cracks (MODEL.md):
+    // The consistent mass on the same floe overshoots far below 0 once it cracks (docs/model.md):
     // the bound is a property of the lumping, so a swap of the two would show here.
     let consistent = small_ramp(&[]);
     let lowest = consistent.steps.last().expect("a step").min_phase;

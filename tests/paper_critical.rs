@@ -1,6 +1,6 @@
 //! The uniform floe's critical load on the paper's 200 × 200 mesh: 60 kN/m with the
 //! consistent energy density, and 75 kN/m with the paper's eq. 2 as printed driving the phase
-//! field (MODEL.md; the authors' FEniCS implementation gives 60 kN/m). The ramp's 5 kN/m
+//! field (docs/model.md; the authors' FEniCS implementation gives 60 kN/m). The ramp's 5 kN/m
 //! steps make these exact values, not approximations.
 
 use floecrack::config::{Config, PsiForm};

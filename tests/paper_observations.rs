@@ -7,7 +7,7 @@
 //! energy to drive the crack, so a line that breaks the paper's floe at D = 5e-3 m does not
 //! break the 200 m floe at D = 1e-3 m (min s = 0.80). The small floe takes D = 2e-3 m
 //! (D/width 2.5 times the paper's) and D̄ = 2e-2 m for shear (the paper's D̄/D = 10). D/width
-//! = 1e-5 is still below the uniform floe's homogeneous critical strain 1.3e-5 (MODEL.md),
+//! = 1e-5 is still below the uniform floe's homogeneous critical strain 1.3e-5 (docs/model.md),
 //! so the uniform floe still holds. The random networks keep the paper's statistics scaled to
 //! the floe (centres uniform in the floe, lengths 100 to 300 m).
 //!
@@ -325,7 +325,7 @@ fn shear_cracks_random_floes_in_more_complex_patterns_than_tension() {
 
 #[test]
 fn displacement_fracture_needs_both_a_crack_and_a_lost_reaction() {
-    // MODEL.md: fractured when min s < s* and the reaction has fallen below
+    // docs/model.md: fractured when min s < s* and the reaction has fallen below
     // residual_fraction of the intact floe's. The thresholds only label the result: the
     // fields are the same whatever they are.
     //

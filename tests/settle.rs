@@ -126,7 +126,7 @@ fn a_settled_crack_is_a_converged_crack() {
     assert!(steps.iter().all(|s| s["converged"] == Value::Bool(true)));
     assert_eq!(last["fractured"], Value::Bool(true));
     let f = |v: &Value, k: &str| v[k].as_f64().expect("a number");
-    // The consistent mass overshoots a little in a converged crack (MODEL.md); the
+    // The consistent mass overshoots a little in a converged crack (docs/model.md); the
     // early-stopped runaway far more.
     assert!(
         f(last, "min_phase") > -0.15 && f(last, "max_phase") < 1.15,
@@ -140,7 +140,7 @@ fn a_settled_crack_is_a_converged_crack() {
         .clone();
     assert!(f(&runaway, "min_phase") < -0.3, "{runaway}");
     // The crack's surface energy against an open crack's discrete cost at 5 m cells,
-    // G·(1.233 + c/(4ℓ)) = 2.483 G per metre (MODEL.md, Settled cracks: the two halves of the
+    // G·(1.233 + c/(4ℓ)) = 2.483 G per metre (docs/model.md, Settled cracks: the two halves of the
     // 1D profile plus one element at s = 0, without which the crack cannot open): within
     // 25 % for the settled crack (measured 0.89), the runaway more than five times.
     let settled_energy = f(last, "surface_energy");

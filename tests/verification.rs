@@ -1,4 +1,4 @@
-//! Verification of the solver against exact solutions and theory (MODEL.md, Reference values).
+//! Verification of the solver against exact solutions and theory (docs/model.md, Reference values).
 //! Each tolerance is argued where it is asserted.
 
 use floecrack::config::{
@@ -62,7 +62,7 @@ fn solver_with_mass(
     Staggered::new(problem, options).expect("set-up")
 }
 
-/// The 1D crack profile (MODEL.md): s pinned to 0 on a vertical line of nodes, Ψ = 0, natural
+/// The 1D crack profile (docs/model.md): s pinned to 0 on a vertical line of nodes, Ψ = 0, natural
 /// phase condition, with the phase-field mass `mass`. Returns (max nodal error against
 /// 1 − exp(−|x|/(2ℓ)), surface energy per metre of crack in units of G, (min s, max s)).
 fn crack_profile(cell: f64, rows: usize, mass: PhaseMass) -> (f64, f64, (f64, f64)) {
@@ -122,7 +122,7 @@ fn discrete_crack_cost_1d(h: f64, l: f64, mass: PhaseMass) -> f64 {
 
 #[test]
 fn crack_profile_converges_and_costs_match_model() {
-    // MODEL.md's discrete costs are the 1D closed form; check that first.
+    // docs/model.md's discrete costs are the 1D closed form; check that first.
     for (h, cost) in [(5.0, 1.233), (2.5, 1.063), (1.0, 1.010)] {
         assert!(
             (discrete_crack_cost_1d(h, 1.0, PhaseMass::Consistent) - cost).abs() < 5e-4,
@@ -164,7 +164,7 @@ fn crack_profile_converges_and_costs_match_model() {
 
 #[test]
 fn lumped_crack_costs_match_the_lumped_recurrence_and_stay_in_bounds() {
-    // MODEL.md: the lumped mass raises the 1D crack cost to 1.60 G at 5 m cells.
+    // docs/model.md: the lumped mass raises the 1D crack cost to 1.60 G at 5 m cells.
     assert!((discrete_crack_cost_1d(5.0, 1.0, PhaseMass::Lumped) - 1.601).abs() < 5e-4);
     let mut last_cost = f64::INFINITY;
     for cell in [5.0, 2.5, 1.0] {
@@ -360,7 +360,7 @@ fn homogeneous_config(lame: Lame, h0: f64) -> Config {
 }
 
 /// The membrane modulus h0·E′ (N/m) of uniform ice of thickness `h0`: Ψ per unit area is
-/// h0·Ψ₁ (MODEL.md, eq. 8) while G is not scaled by h, so the h = 1 branch holds with E′
+/// h0·Ψ₁ (docs/model.md, eq. 8) while G is not scaled by h, so the h = 1 branch holds with E′
 /// replaced by h0·E′: s = 1/(1 + 2ℓh0E′e²/G), stress (s² + η)h0E′e, peak strain
 /// 1/sqrt(6ℓh0E′/G) and peak stress (9/16)·sqrt(h0E′G/(6ℓ)) = √h0 times the h = 1 peak.
 fn membrane_modulus(material: &Material, h0: f64) -> f64 {
@@ -759,7 +759,7 @@ fn random_network_matches_golden_values_and_draw_order() {
             assert!((g - w).abs() < 1e-9, "segment {k}: {g} vs {w}");
         }
     }
-    // The draw order (MODEL.md): per segment c_x, c_y, θ, b, H, uniform on their ranges.
+    // The draw order (docs/model.md): per segment c_x, c_y, θ, b, H, uniform on their ranges.
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     rng.set_stream(5);
     let draws: Vec<f64> = (0..5).map(|_| rng.random::<f64>()).collect();

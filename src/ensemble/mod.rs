@@ -191,7 +191,7 @@ pub fn ensemble_defaults(given: impl Fn(&str, &str) -> bool) -> Vec<String> {
 }
 
 /// The ramp an ensemble's floes run unless the caller sets these keys: the adaptive search
-/// and ϵ = 1e-4 for the ramp's steps with the rate-aware stop (docs/MODEL.md, Critical
+/// and ϵ = 1e-4 for the ramp's steps with the rate-aware stop (docs/model.md, Critical
 /// stress and Staggered minimisation; README, Performance), with the linear solves at the
 /// fixed 1e-3·ϵ except while a step runs away (`loading.inner_tolerance = "growing"`), and
 /// the accelerated breaking step (`loading.breaking = "accelerated"`: over-relaxed iterates

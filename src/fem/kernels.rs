@@ -1,4 +1,4 @@
-//! The element kernels of the two half-steps (MODEL.md, Staggered minimisation), in one place:
+//! The element kernels of the two half-steps (docs/model.md, Staggered minimisation), in one place:
 //! each fills one element's matrix from the element's data, so that a new energy (a split, a
 //! history field) changes a kernel and nothing of the assembly around it.
 
@@ -25,7 +25,7 @@ pub fn elasticity_matrix(
     k
 }
 
-/// G_t/G, the toughness of element `t` relative to G (MODEL.md, Toughness scaling): 1, or
+/// G_t/G, the toughness of element `t` relative to G (docs/model.md, Toughness scaling): 1, or
 /// h̄_t/h_ref with h̄_t = ∫_t h/|t| the element's mean thickness (exact for P1 h).
 #[inline]
 pub fn toughness_factor(elements: &Elements, t: usize, material: &Material) -> f64 {
@@ -38,14 +38,14 @@ pub fn toughness_factor(elements: &Elements, t: usize, material: &Material) -> f
 }
 
 /// The AT1 onset energy per unit area of element `t`, 3G_t/(16ℓ₀) with ℓ₀ = 2ℓ, J/m²: the
-/// driving energy h·Ψ at which the homogeneous AT1 state starts to damage (MODEL.md, AT1).
+/// driving energy h·Ψ at which the homogeneous AT1 state starts to damage (docs/model.md, AT1).
 #[inline]
 pub fn at1_onset_energy(elements: &Elements, t: usize, material: &Material) -> f64 {
     3.0 * material.toughness * toughness_factor(elements, t, material)
         / (16.0 * 2.0 * material.length_scale)
 }
 
-/// The element of the full split's displacement step (MODEL.md, Tension–compression split)
+/// The element of the full split's displacement step (docs/model.md, Tension–compression split)
 /// at the strain `e` of element `t`: the tangent Bᵀ(w⁺D⁺ + w⁻D⁻)B (N/m), the internal
 /// force Bᵀ(w⁺σ⁺ + w⁻σ⁻) (N, per local dof 2i + a) and the energy w⁺Ψ⁺ + w⁻Ψ⁻ (J), with
 /// w⁺ = ∫(s²+η)h and w⁻ = ∫h. The tangent is symmetric positive semidefinite and returned in
@@ -100,7 +100,7 @@ pub fn split_elasticity(
 }
 
 /// The phase-field matrix of element `t`: the Hessian of the energy in s divided by 2G
-/// (MODEL.md, eqs. 7 and AT1), with ψ the driving density per metre of thickness (J/m³) and
+/// (docs/model.md, eqs. 7 and AT1), with ψ the driving density per metre of thickness (J/m³) and
 /// g_t = G_t/G ([`toughness_factor`]). AT2: g_t(ℓ∫∇N_i·∇N_j + ∫N_iN_j/(4ℓ)) +
 /// (ψ/G)∫h N_iN_j; AT1: g_t(3ℓ₀/8)∫∇N_i·∇N_j + (ψ/G)∫h N_iN_j. The mass terms are consistent
 /// or lumped. Symmetric, returned in full.

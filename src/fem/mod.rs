@@ -4,7 +4,7 @@
 //! With P1 s and P1 (or sampled) h, the elasticity weight ∫(s²+η)h and the phase-field
 //! reaction ∫Ψ s w are cubic on each triangle. Both are written through the h-weighted mass
 //! matrix M^h_ij = ∫ h N_i N_j, integrated once per run with a degree-4 rule, so that
-//! ∫(s²+η)h = sᵀM^h s + η∫h exactly for nodal h (MODEL.md, Discretisation).
+//! ∫(s²+η)h = sᵀM^h s + η∫h exactly for nodal h (docs/model.md, Discretisation).
 
 pub mod dofs;
 pub mod kernels;

@@ -1,4 +1,4 @@
-//! The tension–compression split of the energy density (MODEL.md, Tension–compression
+//! The tension–compression split of the energy density (docs/model.md, Tension–compression
 //! split): Ψ = Ψ⁺ + Ψ⁻ for the stored λ, μ (per metre of thickness), its two stresses and
 //! their tangents, in 2D.
 //!
@@ -97,7 +97,7 @@ pub fn principal(e: [f64; 3]) -> ([f64; 2], [[f64; 3]; 3]) {
     )
 }
 
-/// The split response of the strain `e` for the Lamé parameters λ, μ (MODEL.md,
+/// The split response of the strain `e` for the Lamé parameters λ, μ (docs/model.md,
 /// Tension–compression split). `Split::None` puts all of Ψ into Ψ⁺. At a kink (tr ε = 0, an
 /// eigenvalue 0) the tangent takes the tensile side; the energy is C¹ there, so either side
 /// is a valid generalised Hessian.

@@ -1,4 +1,4 @@
-//! The paper's structured mesh of a rectangle (MODEL.md, Discretisation).
+//! The paper's structured mesh of a rectangle (docs/model.md, Discretisation).
 
 use super::{Mesh, Patch};
 use serde::{Deserialize, Serialize};

@@ -1,5 +1,5 @@
 //! Post-processing of a state, computed in one place for the summary, the VTU writer, the
-//! pictures and the tests: the energies (MODEL.md, eq. 3), forces on any set of nodes in any
+//! pictures and the tests: the energies (docs/model.md, eq. 3), forces on any set of nodes in any
 //! direction, and Ψ and the degraded stress per element; [`fragments`] finds the pieces a
 //! broken floe has split into.
 
@@ -11,7 +11,7 @@ use crate::problem::State;
 
 /// The elastic energy the displacement half-step minimises, J: ∫ (s²+η) Ψ(u) dx (Ψ = ½σ:ε,
 /// whatever drives the phase field) without a split or with the hybrid one, and
-/// ∫ (s²+η) Ψ⁺(u) + Ψ⁻(u) dx with the full split (MODEL.md, Tension–compression split).
+/// ∫ (s²+η) Ψ⁺(u) + Ψ⁻(u) dx with the full split (docs/model.md, Tension–compression split).
 pub fn elastic_energy(d: &Discretisation, state: &State) -> f64 {
     let (mesh, el, material) = (&d.problem.mesh, &d.elements, &d.problem.material);
     let eta = material.residual_stiffness;
@@ -101,7 +101,7 @@ pub fn reaction(d: &Discretisation, state: &State, loads: &[f64], weights: &[f64
     elastic_force(d, state, weights) - applied
 }
 
-/// Where and how close a state is to the AT1 onset of damage (MODEL.md, The elastic check).
+/// Where and how close a state is to the AT1 onset of damage (docs/model.md, The elastic check).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct OnsetCheck {
     /// The model of the run; for `at2`, which has no elastic threshold, the numbers are
@@ -179,7 +179,7 @@ pub fn element_fields(d: &Discretisation, state: &State) -> ElementFields {
     ElementFields { psi, stress }
 }
 
-/// The rigid-body acceleration that balances a free floe's loads (inertia relief, MODEL.md):
+/// The rigid-body acceleration that balances a free floe's loads (inertia relief, docs/model.md):
 /// a(x) = a0 + α ẑ × (x − x_c), from m·a0 = F and I_c·α = T_c, and the nodal loads of the
 /// body force −ρ h a(x) that make the loads self-equilibrated.
 #[derive(Debug, Clone, PartialEq)]

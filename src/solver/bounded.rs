@@ -1,7 +1,7 @@
 //! Bound-constrained quadratic programmes: minimise q(x) = ½xᵀAx − bᵀx over the box
 //! lo ≤ x ≤ hi (lo may be −∞, hi may be +∞) for a symmetric positive (semi)definite A: the
 //! phase-field half-step with the irreversibility bound s ≤ s_committed or with AT1's
-//! 0 ≤ s ≤ 1 (MODEL.md, Irreversibility and AT1).
+//! 0 ≤ s ≤ 1 (docs/model.md, Irreversibility and AT1).
 //!
 //! The method is MPRGP (modified proportioning with reduced gradient projections; Dostál and
 //! Schöberl, Comput. Optim. Appl. 30, 2005), a relative of Moré and Toraldo's GPCG: conjugate
@@ -532,7 +532,7 @@ mod tests {
     #[test]
     fn clips_an_at1_solution_that_exceeds_one() {
         // The AT1 phase matrix of a 1D chain (cells of 1, ℓ = 1): (3ℓ/4)K + (ψ/G)M with ψ/G
-        // = 2 on the middle third and 0 elsewhere, and b = 3/(32ℓ)∫N (MODEL.md, AT1). Where
+        // = 2 on the middle third and 0 elsewhere, and b = 3/(32ℓ)∫N (docs/model.md, AT1). Where
         // ψ = 0 the unconstrained solution bulges above 1; the box 0 ≤ s ≤ 1 must clip it to
         // exactly 1 there and leave the damaged middle solving its equation.
         let n = 300;

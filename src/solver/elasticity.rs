@@ -70,7 +70,7 @@ const ARMIJO_FRACTION: f64 = 1e-4;
 const LINE_SEARCH_MIN_STEP: f64 = 1.0 / 1_073_741_824.0;
 
 /// Π_u(u) = Σ_e [w⁺Ψ⁺ + w⁻Ψ⁻] − f·u, J: the energy the full split's displacement step
-/// minimises (MODEL.md, Tension–compression split).
+/// minimises (docs/model.md, Tension–compression split).
 fn split_potential(
     mesh: &Mesh,
     elements: &Elements,

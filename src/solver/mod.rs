@@ -1,11 +1,11 @@
-//! The staggered minimisation of the phase-field energy (MODEL.md; paper Algorithm 1).
+//! The staggered minimisation of the phase-field energy (docs/model.md; paper Algorithm 1).
 //!
 //! [`Staggered`] runs the two half-steps of a [`Problem`]: [`elasticity::ElasticityStep`]
 //! (half-step (a)) and [`phase::PhaseStep`] (half-step (b)), each owning its system and its
 //! solver strategy, over one [`State`]; Anderson acceleration ([`anderson`]) combines their
 //! iterates; with bounds on s (AT1, the irreversibility bound) the phase step is the
 //! bound-constrained programme of [`bounded`], and [`Staggered::commit`] accepts a load step
-//! for the irreversibility constraint (MODEL.md, Irreversibility). Sparsity patterns,
+//! for the irreversibility constraint (docs/model.md, Irreversibility). Sparsity patterns,
 //! orderings and symbolic factors are built once in [`Staggered::new`]; each half-step
 //! refills the matrix values in place, refactorises into owned buffers and solves,
 //! allocating nothing. Dirichlet conditions are eliminated (the
@@ -76,7 +76,7 @@ impl Cancel {
     }
 }
 
-/// The irreversibility of the phase field across load steps (MODEL.md, Irreversibility).
+/// The irreversibility of the phase field across load steps (docs/model.md, Irreversibility).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Irreversibility {
@@ -274,7 +274,7 @@ impl StopCriteria {
     }
 }
 
-/// The accuracy of the iterative linear solves within a load step (MODEL.md, Staggered
+/// The accuracy of the iterative linear solves within a load step (docs/model.md, Staggered
 /// minimisation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -297,7 +297,7 @@ pub enum InnerTolerance {
     /// runs exactly as with the fixed tolerance, and the loose solves serve only the
     /// iterations right after growing changes, not the decay towards a holding state,
     /// where [`InnerTolerance::Adaptive`]'s accepted one floe of the paper study as holding
-    /// before its slowly growing mode had shown (MODEL.md, Critical stress).
+    /// before its slowly growing mode had shown (docs/model.md, Critical stress).
     Growing,
 }
 
@@ -317,7 +317,7 @@ pub const ADAPTIVE_TOLERANCE_FRACTION: f64 = 1e-2;
 /// step, where max|s − s_prev| is of order one, u is still solved to 0.1 %.
 pub const ADAPTIVE_TOLERANCE_CAP: f64 = 1e-3;
 
-/// Over-relaxation of a running-away load step (MODEL.md, Critical stress): once
+/// Over-relaxation of a running-away load step (docs/model.md, Critical stress): once
 /// max|s − s_prev| has grown for `after` consecutive iterations, each next iterate is
 /// s_prev + ω(S(U(s_prev)) − s_prev), projected into the bounds of s, unless an
 /// over-relaxed iterate has raised the total potential (then the plain one is taken and the
@@ -652,7 +652,7 @@ impl Staggered {
         self.set_phase_field(&state.s);
     }
 
-    /// Accepts the current state as the end of a load step (MODEL.md, Irreversibility):
+    /// Accepts the current state as the end of a load step (docs/model.md, Irreversibility):
     /// `history` raises H to max(H, Ψ(u)) element by element, `bound` makes the current s the
     /// bound of the steps to come; `none` does nothing. The protocols call it after every
     /// accepted load step.
@@ -739,7 +739,7 @@ impl Staggered {
     }
 
     /// Half-step (b): minimises over s for the current u (eq. 7); with the hybrid split,
-    /// then resets s to 1 where compression dominates (the hybrid reset, MODEL.md).
+    /// then resets s to 1 where compression dominates (the hybrid reset, docs/model.md).
     pub fn solve_phase(&mut self) -> Result<(), SolverError> {
         let problem = &self.discretisation.problem;
         self.phase.solve(
@@ -763,7 +763,7 @@ impl Staggered {
     }
 
     /// The hybrid split's constraint Ψ⁺ < Ψ⁻ ⇒ s = 1 (Ambati, Gerasimov & De Lorenzis 2015;
-    /// MODEL.md, Tension–compression split), made nodal: a free node is reset to s = 1 when
+    /// docs/model.md, Tension–compression split), made nodal: a free node is reset to s = 1 when
     /// Ψ⁺ < Ψ⁻ on every element around it, so that damage stays possible wherever any
     /// element next to the node is tension-dominated; with the bound of
     /// `irreversibility = "bound"`, to the committed s instead (a crack that is pressed
@@ -1024,7 +1024,7 @@ impl Staggered {
         post::external_work(&self.loads, &self.state.u)
     }
 
-    /// The total potential Π = E(u, s) − ∫ t·u ds, J (MODEL.md, Staggered minimisation).
+    /// The total potential Π = E(u, s) − ∫ t·u ds, J (docs/model.md, Staggered minimisation).
     pub fn total_potential(&self) -> f64 {
         self.elastic_energy() + self.surface_energy() - self.external_work()
     }

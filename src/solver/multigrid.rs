@@ -1,4 +1,4 @@
-//! Geometric multigrid for the elasticity system on the paper's structured mesh (MODEL.md,
+//! Geometric multigrid for the elasticity system on the paper's structured mesh (docs/model.md,
 //! Multigrid): a preconditioner whose cost does not depend on how much the degradation
 //! s² + η has changed, so that it stays good in a breaking step where s changes every
 //! iteration.

@@ -1,6 +1,6 @@
 //! Half-step (b): for fixed u, minimise over s, i.e. solve
 //! ℓΔs − s(1/(4ℓ) + Ψ(u)/G) = −1/(4ℓ) with the fixed values (eq. 7), or its AT1 form, with Ψ
-//! replaced by the history field max(H, Ψ) under `history` irreversibility (MODEL.md,
+//! replaced by the history field max(H, Ψ) under `history` irreversibility (docs/model.md,
 //! Irreversibility). The step owns its system and its solver strategy: Jacobi-preconditioned
 //! conjugate gradients warm-started from the last s (falling back to a direct solve), or a
 //! direct solve every time; with bounds on s (AT1's 0 ≤ s ≤ 1, the irreversibility bound
@@ -33,7 +33,7 @@ struct Bounds {
     work: BoxWorkspace,
 }
 
-/// What the irreversibility constraint gives one phase-field solve (MODEL.md,
+/// What the irreversibility constraint gives one phase-field solve (docs/model.md,
 /// Irreversibility): the committed history H per element (J/m³ per metre of thickness) and
 /// the committed phase field per node, each when that kind is in use.
 #[derive(Debug, Clone, Copy, Default)]
