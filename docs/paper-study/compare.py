@@ -1,5 +1,5 @@
-"""The README comparison with the paper (section "The paper's study, reproduced"), from an
-ensemble's results.csv and the line-height sweep's sweep.csv:
+"""The comparison with the paper (docs/guide/ensembles-and-clusters.md, "The paper's study,
+reproduced"), from an ensemble's results.csv and the line-height sweep's sweep.csv:
 
     python3 docs/paper-study/compare.py docs/paper-study/results.csv docs/paper-study/sweep.csv
 
