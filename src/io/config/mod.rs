@@ -299,7 +299,7 @@ impl Config {
     /// The fragment options of `[fracture]` for a mesh of `cell_size` (m) cells.
     pub fn fragment_options(&self, cell_size: f64) -> crate::post::fragments::FragmentOptions {
         // AT1's crack band is compact, |x| ≤ 2ℓ₀ = 4ℓ either side, twice the 4ℓ across that
-        // the defaults assume for AT2's exp(−|x|/(2ℓ)) (MODEL.md, AT1): islands inside it are
+        // the defaults assume for AT2's exp(−|x|/(2ℓ)) (docs/model.md, AT1): islands inside it are
         // measured against a band of 2ℓ's.
         let band_length = match self.material.model {
             FractureModel::At2 => self.material.length_scale,

@@ -191,7 +191,7 @@ pub struct ContactRecord {
     pub overlap: f64,
 }
 
-/// Elastic and fracture constants (MODEL.md).
+/// Elastic and fracture constants (docs/model.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MaterialConfig {
@@ -207,7 +207,7 @@ pub struct MaterialConfig {
     pub residual_stiffness: f64,
     pub lame: Lame,
     pub psi: PsiForm,
-    /// The tension–compression split of Ψ (MODEL.md, Tension–compression split).
+    /// The tension–compression split of Ψ (docs/model.md, Tension–compression split).
     pub split: Split,
     /// How the split enters the displacement half-step.
     pub split_mode: SplitMode,
@@ -261,7 +261,7 @@ impl From<&MaterialConfig> for crate::physics::material::Material {
     }
 }
 
-/// Which thickness model (MODEL.md, Stochastic thickness).
+/// Which thickness model (docs/model.md, Stochastic thickness).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ThicknessKind {
@@ -352,7 +352,7 @@ impl Default for ThicknessConfig {
     }
 }
 
-/// Right-edge condition (MODEL.md, Boundary conditions).
+/// Right-edge condition (docs/model.md, Boundary conditions).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RightEdge {
@@ -380,7 +380,7 @@ impl Default for BoundaryConfig {
     }
 }
 
-/// The load on the left edge (MODEL.md, Boundary conditions).
+/// The load on the left edge (docs/model.md, Boundary conditions).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum LoadingKind {
@@ -418,7 +418,7 @@ pub struct LoadingConfig {
     /// ϵ of the traction ramp's load steps (default: `solver.tolerance`).
     pub tolerance: Option<f64>,
     /// The traction ramp's steps also stop only when the contraction's error estimate
-    /// change·ρ/(1 − ρ) is below ϵ (MODEL.md, Staggered minimisation).
+    /// change·ρ/(1 − ρ) is below ϵ (docs/model.md, Staggered minimisation).
     pub rate_aware: bool,
     /// How accurately the iterative linear solves of the traction ramp's steps solve.
     pub inner_tolerance: InnerTolerance,
@@ -490,7 +490,7 @@ impl Default for SolverConfig {
     }
 }
 
-/// The tests of complete fracture (MODEL.md, Critical stress).
+/// The tests of complete fracture (docs/model.md, Critical stress).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FractureConfig {
@@ -501,7 +501,7 @@ pub struct FractureConfig {
     /// Displacement loading: fracture needs the reaction below this fraction of the intact one.
     pub residual_fraction: f64,
     /// Traction ramp: once the critical load is found, settle the crack under displacement
-    /// control of the loaded dofs (MODEL.md, Settled cracks), and report that state.
+    /// control of the loaded dofs (docs/model.md, Settled cracks), and report that state.
     pub settle: bool,
     /// A settle step that has separated the floe ends when the total potential falls by less
     /// than this fraction over ten iterations (0: iterate to convergence).

@@ -193,7 +193,7 @@ impl Config {
             ));
         }
         if s.elasticity_solver == ElasticitySolver::Multigrid {
-            // The hierarchy is the structured mesh's nested coarse meshes (MODEL.md,
+            // The hierarchy is the structured mesh's nested coarse meshes (docs/model.md,
             // Multigrid): no other mesh has one.
             if self.mesh.kind != MeshKind::Structured {
                 let kind = match self.mesh.kind {

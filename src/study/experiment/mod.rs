@@ -1,5 +1,5 @@
 //! The paper's experiments from a configuration: the floe of `[floe]`, `[mesh]` and
-//! `[thickness]` as a [`Problem`] with the right edge held and the left edge loaded (MODEL.md,
+//! `[thickness]` as a [`Problem`] with the right edge held and the left edge loaded (docs/model.md,
 //! Boundary conditions), run by a protocol of [`crate::protocols`]: a displacement-loaded
 //! run (eqs. 11, 12) or the traction ramp of section 3.3 (eq. 13).
 

@@ -1,6 +1,6 @@
 //! The floe a configuration describes, as a [`Problem`]: the mesh (structured, Delaunay or
 //! Gmsh), the thickness field on it, the material, and the conditions: the paper's edges
-//! (MODEL.md, Boundary conditions) or `[[loads]]` on any patch. Entry point:
+//! (docs/model.md, Boundary conditions) or `[[loads]]` on any patch. Entry point:
 //! [`paper_problem_with`].
 
 use super::*;
