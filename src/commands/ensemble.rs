@@ -20,7 +20,7 @@ pub enum VariantArg {
 #[derive(clap::Args)]
 pub struct EnsembleArgs {
     /// A TOML configuration file (default: the paper's section 3.3 setup). `thickness.kind`
-    /// is "dfn", and the ramp the fast one (README, Ensembles), for each key the file or a
+    /// is "dfn", and the ramp the fast one (docs/guide/ensembles-and-clusters.md), for each key the file or a
     /// --set does not give.
     pub config: Option<PathBuf>,
     /// N: the number of floes; floe i (0 <= i < N) uses thickness.sample = i.

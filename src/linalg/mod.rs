@@ -18,7 +18,7 @@ pub use nested_dissection::nested_dissection;
 
 /// The fill-reducing ordering of a sparse Cholesky factorisation. The solvers use AMD: on
 /// the paper's elasticity pattern [`nested_dissection`] factorises no faster, from 200 × 200
-/// to 1000 × 1000 cells (`cargo run --release --example orderings`; README, Performance).
+/// to 1000 × 1000 cells (`cargo run --release --example orderings`; docs/performance.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Ordering {
     /// Approximate minimum degree (faer's).

@@ -5,7 +5,7 @@
 //! fills into the other. On a k × k mesh the separators have O(k) vertices and the
 //! factorisation costs O(k³) flops. On the paper's elasticity pattern AMD's factorisation time
 //! already grows as k³ (400 × 400 to 1000 × 1000 cells), and this ordering factorises no
-//! faster (`cargo run --release --example orderings`; README, Performance), so the solvers
+//! faster (`cargo run --release --example orderings`; docs/performance.md), so the solvers
 //! keep AMD.
 
 /// Parts of at most this many vertices are not cut further; they keep their order.

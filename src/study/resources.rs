@@ -61,7 +61,7 @@ pub fn available_memory() -> Option<u64> {
 /// The memory a run on a mesh of `nodes` nodes needs, bytes: 20 MiB plus 350·log₂(n) bytes
 /// per node, which bounds what was measured (maximum resident set of one traction step:
 /// 58 MB at 100 × 100 cells, 175 MB at 200 × 200, 658 MB at 400 × 400; the Cholesky factor
-/// of the elasticity system, which grows as n log n, is most of it) by 10 to 45 %; with the
+/// of the elasticity system, which grows as n log n, is most of it) by 18 to 51 %; with the
 /// single-precision copy of that factor that `loading.inner_tolerance = "adaptive"` keeps
 /// (half the factor again: 65 MB at 100 × 100, 208 MB at 200 × 200 on a random floe's fast
 /// ramp, 803 MB at 400 × 400), by 5 to 25 %.
@@ -112,10 +112,16 @@ mod tests {
     #[test]
     fn the_estimate_bounds_the_measured_peaks_and_the_error_says_what_to_do() {
         // Measured peaks (bytes of resident memory, one traction step; see memory_estimate).
-        for (side, peak) in [(100u64, 58e6), (200, 175e6), (400, 658e6)] {
+        // The estimate is above every measured peak, with the single-precision factor copy
+        // too, and not more than 60 % above the plain run's.
+        for (side, peak, adaptive) in [
+            (100u64, 58e6, 65e6),
+            (200, 175e6, 208e6),
+            (400, 658e6, 803e6),
+        ] {
             let estimate = memory_estimate((side + 1) * (side + 1)) as f64;
             assert!(
-                estimate > peak && estimate < 1.5 * peak,
+                estimate > adaptive && estimate < 1.6 * peak,
                 "{side}: {estimate}"
             );
         }

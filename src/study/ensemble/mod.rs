@@ -192,14 +192,14 @@ pub fn ensemble_defaults(given: impl Fn(&str, &str) -> bool) -> Vec<String> {
 
 /// The ramp an ensemble's floes run unless the caller sets these keys: the adaptive search
 /// and ϵ = 1e-4 for the ramp's steps with the rate-aware stop (docs/model.md, Critical
-/// stress and Staggered minimisation; README, Performance), with the linear solves at the
+/// stress and Staggered minimisation; docs/performance.md), with the linear solves at the
 /// fixed 1e-3·ϵ except while a step runs away (`loading.inner_tolerance = "growing"`), and
 /// the accelerated breaking step (`loading.breaking = "accelerated"`: over-relaxed iterates
 /// and the early verdict once a step runs away, on meshes of cells up to 5ℓ), with which
 /// the whole paper study (ensemble seed 1) gave the committed critical loads of all 1000
 /// floes in both columns. `loading.inner_tolerance = "adaptive"` stays opt-in: its inexact
 /// solves let sample 180 settle at 35 kN/m in a state that the paper's ramp, and the fast
-/// ramp with exact solves, see slowly running away (README, Performance).
+/// ramp with exact solves, see slowly running away (docs/performance.md).
 pub const ENSEMBLE_FAST_RAMP: [(&str, &str, &str); 5] = [
     ("loading", "search", "adaptive"),
     ("loading", "tolerance", "1e-4"),

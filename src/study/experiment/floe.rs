@@ -3,7 +3,7 @@
 
 use super::*;
 
-/// What the floes of an ensemble on one mesh share (README, Performance): the structured
+/// What the floes of an ensemble on one mesh share (docs/performance.md): the structured
 /// mesh itself, and the patterns, symbolic factors and position tables of its two systems
 /// (those depend on the mesh and the held dofs alone; the thickness, and with it every
 /// matrix value, is each floe's own). Built by the first floe that needs each part and
