@@ -31,6 +31,7 @@ floe = floecrack.Floe.from_polygon(
     thickness=[((250.0, -60.0), (230.0, 420.0), 0.2)],
 )
 result = floe.ramp(start=5e3, step=5e3)
+assert result.critical_load is not None, "the floe held up to the ramp's last load"
 
 pieces = [shape(p) for p in result.pieces]
 print(f"floecrack {floecrack.__version__}: {result.summary['mesh']['nodes']} nodes")

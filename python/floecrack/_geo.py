@@ -1,7 +1,12 @@
 """GeoJSON and shapely input: the polygon dict of a geometry argument, its rings as lists,
 numpy values as plain ones."""
 
-def _geometry(geometry, argument="geometry"):
+from typing import Any, List, Sequence
+
+from ._types import JSONDict
+
+
+def _geometry(geometry: Any, argument: str = "geometry") -> JSONDict:
     """The GeoJSON Polygon dict of ``geometry``: an object with ``__geo_interface__`` (a
     shapely Polygon) or a GeoJSON Polygon, Feature or FeatureCollection with one polygon."""
     if hasattr(geometry, "__geo_interface__"):
@@ -27,7 +32,7 @@ def _geometry(geometry, argument="geometry"):
     return geometry
 
 
-def _ring(points):
+def _ring(points: Sequence[Sequence[float]]) -> List[List[float]]:
     """A GeoJSON ring as a list of [x, y] without the repeated closing vertex."""
     ring = [[float(p[0]), float(p[1])] for p in points]
     if len(ring) > 1 and ring[0] == ring[-1]:
@@ -35,7 +40,7 @@ def _ring(points):
     return ring
 
 
-def _plain(value):
+def _plain(value: Any) -> Any:
     """A GeoJSON-like value with tuples as lists and numpy numbers as floats."""
     if isinstance(value, dict):
         return {k: _plain(v) for k, v in value.items()}

@@ -3,16 +3,20 @@
 import json
 import os
 import tempfile
+from typing import Any, List, Mapping, Optional, Union
 
 import numpy as np
 
 from . import _native
 from ._progress import _ensemble_progress
+from ._types import EventProgress, FloatArray, JSONDict, PathLike
 from .floe import Floe
 
 
-def ensemble(config=None, samples=1, seed=1, *, jobs=None, directory=None, variant=None,
-             progress=None, force=False):
+def ensemble(config: Union[Mapping[str, Any], Floe, None] = None, samples: int = 1,
+             seed: int = 1, *, jobs: Optional[int] = None, directory: Optional[PathLike] = None,
+             variant: Optional[str] = None, progress: EventProgress = None,
+             force: bool = False) -> "EnsembleResult":
     """``floecrack ensemble``: ``samples`` random floes of one configuration, in parallel.
 
     ``config``: a configuration dict or a :class:`Floe` (its thickness is the paper's random
@@ -37,7 +41,7 @@ def ensemble(config=None, samples=1, seed=1, *, jobs=None, directory=None, varia
     if isinstance(config, Floe):
         floe = config
         config = floe.config
-        mesh, nodal = floe._data(config)
+        mesh, nodal = floe._data(floe.config)
         if nodal is not None:
             raise ValueError("`config`: an ensemble draws each floe's thickness at random; "
                              "a Floe with nodal thickness values would be the same floe "
@@ -52,13 +56,13 @@ def ensemble(config=None, samples=1, seed=1, *, jobs=None, directory=None, varia
     if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
         raise ValueError(f"`jobs`: must be an integer of at least 1, got {jobs!r}")
     callback, close = _ensemble_progress(progress)
-    temporary = None
+    temporary: Optional["tempfile.TemporaryDirectory[str]"] = None
     if directory is None:
         temporary = tempfile.TemporaryDirectory(prefix="floecrack-ensemble-")
         directory = temporary.name
     try:
-        text = _native.run_ensemble(config, samples, seed, os.fspath(directory), jobs, variant,
-                                    callback, force, mesh)
+        text = _native.run_ensemble(None if config is None else dict(config), samples, seed,
+                                    os.fspath(directory), jobs, variant, callback, force, mesh)
     finally:
         close()
         if temporary is not None:
@@ -74,22 +78,22 @@ class EnsembleResult:
     ``failures`` (dicts of ``sample`` and ``message``), ``seconds`` and ``directory`` (None
     for a temporary folder)."""
 
-    def __init__(self, outcome, directory):
-        self.results = outcome["results"]
-        self.members = outcome["members"]
-        self.computed = outcome["computed"]
-        self.skipped = outcome["skipped"]
-        self.fractured = outcome["fractured"]
-        self.failures = outcome["failures"]
-        self.seconds = outcome["seconds"]
+    def __init__(self, outcome: JSONDict, directory: Optional[str]) -> None:
+        self.results: List[JSONDict] = outcome["results"]
+        self.members: int = outcome["members"]
+        self.computed: int = outcome["computed"]
+        self.skipped: int = outcome["skipped"]
+        self.fractured: int = outcome["fractured"]
+        self.failures: List[JSONDict] = outcome["failures"]
+        self.seconds: float = outcome["seconds"]
         self.directory = directory
 
     @property
-    def critical_loads(self):
+    def critical_loads(self) -> FloatArray:
         """The critical loads by sample (N/m), a float64 array with NaN for unbroken floes."""
         return np.array([r["critical_load"] if r["critical_load"] is not None else np.nan
                          for r in self.results], dtype=np.float64)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return (f"floecrack.EnsembleResult(members={self.members}, "
                 f"fractured={self.fractured}, failures={len(self.failures)})")

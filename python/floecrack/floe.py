@@ -7,16 +7,26 @@ import math
 import operator
 import os
 import tempfile
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _native
+from ._arrays import _index_array
 from ._geo import _geometry, _plain, _ring
-from ._progress import _run_with_progress
+from ._progress import _ramp_steps, _run_with_progress
+from ._types import FloatArray, IndexArray, JSONDict, PathLike, StepProgress
 from .result import Result
 
+#: A mesh given as arrays: nodes (n, 2), triangles (m, 3), patches {name: (k, 2) edges}.
+MeshArrays = Tuple[FloatArray, IndexArray, Dict[str, IndexArray]]
 
-def _merge(base, extra):
+#: A ``thickness`` argument: a number (m), a ``[thickness]`` dict, a list of thin-ice
+#: segments ``(a, b, height)`` or dicts, or nodal values (an array, m).
+ThicknessLike = Union[float, Mapping[str, Any], Sequence[Any], FloatArray, None]
+
+
+def _merge(base: JSONDict, extra: Mapping[str, Any]) -> JSONDict:
     """Merges the nested dict ``extra`` into ``base`` (in place) and returns ``base``."""
     for key, value in extra.items():
         if isinstance(value, dict) and isinstance(base.get(key), dict):
@@ -26,7 +36,7 @@ def _merge(base, extra):
     return base
 
 
-def _is_nodal(thickness):
+def _is_nodal(thickness: Any) -> bool:
     """Whether a ``thickness`` argument is an array of nodal values (not a list of segments)."""
     if hasattr(thickness, "shape") and hasattr(thickness, "tolist"):
         return len(thickness.shape) > 0  # a numpy scalar is a uniform thickness
@@ -34,7 +44,7 @@ def _is_nodal(thickness):
             and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in thickness))
 
 
-def _nodal_values(values, shape=None):
+def _nodal_values(values: Any, shape: Optional[Tuple[int, int]] = None) -> FloatArray:
     """Nodal thickness values (m) as a float64 (n,) array: from an (n,) array or list, or
     an array of the structured mesh's ``shape`` (ny + 1, nx + 1). The values themselves
     (one per node, finite, positive) are checked by the configuration."""
@@ -61,7 +71,7 @@ _NODAL_NEEDS_A_MESH = (
 )
 
 
-def _thickness(thickness):
+def _thickness(thickness: ThicknessLike) -> Optional[JSONDict]:
     """The ``[thickness]`` section of a ``thickness`` argument."""
     if thickness is None:
         return None
@@ -74,7 +84,7 @@ def _thickness(thickness):
     if isinstance(thickness, dict):
         return copy.deepcopy(thickness)
     if isinstance(thickness, (list, tuple)):
-        segments = []
+        segments: List[JSONDict] = []
         for k, s in enumerate(thickness):
             if isinstance(s, dict):
                 segments.append(dict(s))
@@ -92,30 +102,7 @@ def _thickness(thickness):
     )
 
 
-def _index_array(array, columns, argument):
-    """An integer array of ``columns`` columns (node indices) as an int64 (k, columns) array;
-    floats are taken when they are whole numbers."""
-    try:
-        a = np.asarray(array)
-    except (TypeError, ValueError):
-        a = None
-    if a is not None and a.size == 0:
-        a = a.reshape(0, columns)
-    if a is None or a.ndim != 2 or a.shape[1] != columns:
-        shape = None if a is None else a.shape
-        raise ValueError(f"`{argument}`: expected a (k, {columns}) array of node indices, "
-                         f"got the shape {shape}")
-    if a.dtype.kind == "b" or a.dtype.kind not in "iuf":
-        raise TypeError(f"`{argument}`: expected node indices (integers), got {a.dtype}")
-    if a.dtype.kind == "f" and not np.all(np.isfinite(a) & (a == np.round(a))):
-        k = int(np.flatnonzero(~(np.isfinite(a) & (a == np.round(a))).all(axis=1))[0])
-        raise TypeError(f"`{argument}`: row {k} holds {a[k].tolist()!r}, not node indices")
-    if a.dtype.kind == "u" and a.size and a.max() > np.iinfo(np.int64).max:
-        raise ValueError(f"`{argument}`: an index is beyond any mesh")
-    return np.ascontiguousarray(a, dtype=np.int64)
-
-
-def _contact_rows(contacts, argument="contacts"):
+def _contact_rows(contacts: Any, argument: str = "contacts") -> List[List[float]]:
     """The rows of an (n, 7) contacts array as lists of floats."""
     if hasattr(contacts, "tolist"):
         contacts = contacts.tolist()
@@ -136,7 +123,7 @@ def _contact_rows(contacts, argument="contacts"):
     return rows
 
 
-def _write_contacts(path, rows):
+def _write_contacts(path: str, rows: List[List[float]]) -> None:
     """Writes contact rows as the CSV table ``floecrack split`` and ``contacts`` loads read."""
     with open(path, "w", encoding="utf-8") as f:
         f.write("other_id,Fx,Fy,px,py,torque,overlap\n")
@@ -158,7 +145,7 @@ class Floe:
     (or many random ones with :func:`floecrack.ensemble`).
     """
 
-    def __init__(self, config=None, **sections):
+    def __init__(self, config: Optional[Mapping[str, Any]] = None, **sections: Any) -> None:
         """A floe of a configuration dict (the TOML file's sections), updated by the
         ``sections`` given as keywords (``Floe(config, mesh={"nx": 50})``)."""
         if config is not None and not isinstance(config, dict):
@@ -167,19 +154,21 @@ class Floe:
             )
         self._setup(config, sections)
 
-    def _setup(self, config, sections, mesh=None, nodal=None, files=None):
+    def _setup(self, config: Optional[Mapping[str, Any]], sections: Dict[str, Any],
+               mesh: Optional[MeshArrays] = None, nodal: Optional[FloatArray] = None,
+               files: Optional["tempfile.TemporaryDirectory[str]"] = None) -> None:
         """Holds ``config`` updated by ``sections``, the in-memory mesh (nodes, triangles,
         patches arrays) and nodal thickness if any, and the folder of contacts tables;
         validates them all."""
         if isinstance(sections.get("loading"), str):
             sections["loading"] = {"kind": sections["loading"]}
-        self._config = _merge(copy.deepcopy(config or {}), sections)
+        self._config = _merge(copy.deepcopy(dict(config or {})), sections)
         self._mesh = mesh
         self._nodal = nodal
         self._files = files
         _native.resolve(self._config, *self._data(self._config))
 
-    def _data(self, config):
+    def _data(self, config: JSONDict) -> Tuple[Optional[MeshArrays], Optional[FloatArray]]:
         """The in-memory mesh and nodal thickness that ``config`` (the floe's, updated for a
         run) uses: the mesh while ``mesh.kind`` is "gmsh" without a file, the values while
         ``thickness.kind`` is "nodal" without a file."""
@@ -192,8 +181,11 @@ class Floe:
         return mesh, nodal
 
     @classmethod
-    def rectangle(cls, width=1000.0, height=1000.0, nx=200, ny=200, *, thickness=None,
-                  loads=None, contacts=None, contact_width=None, support=None, **sections):
+    def rectangle(cls, width: float = 1000.0, height: float = 1000.0, nx: int = 200,
+                  ny: int = 200, *, thickness: ThicknessLike = None,
+                  loads: Optional[Sequence[Mapping[str, Any]]] = None, contacts: Any = None,
+                  contact_width: Optional[float] = None, support: Optional[str] = None,
+                  **sections: Any) -> "Floe":
         """The paper's rectangle [0, width] × [0, height] (m) on the structured mesh of
         ``nx`` × ``ny`` squares, each split in two triangles.
 
@@ -212,8 +204,9 @@ class Floe:
         nothing holds the floe (inertia relief). Other sections as keywords
         (``material={"toughness": 20}``).
         """
-        config = {"floe": {"shape": "rectangle", "width": width, "height": height},
-                  "mesh": {"kind": "structured", "nx": nx, "ny": ny}}
+        config: JSONDict = {"floe": {"shape": "rectangle", "width": width, "height": height},
+                            "mesh": {"kind": "structured", "nx": nx, "ny": ny}}
+        shape: Optional[Tuple[int, int]]
         try:
             shape = (operator.index(ny) + 1, operator.index(nx) + 1)
         except TypeError:
@@ -222,9 +215,13 @@ class Floe:
                          shape=shape)
 
     @classmethod
-    def from_polygon(cls, geometry, cell_size=None, fine_cell_size=None, *, patches=None,
-                     thickness=None, loads=None, contacts=None, contact_width=None,
-                     support=None, **sections):
+    def from_polygon(cls, geometry: Any, cell_size: Optional[float] = None,
+                     fine_cell_size: Optional[float] = None, *,
+                     patches: Optional[Mapping[str, Sequence[int]]] = None,
+                     thickness: ThicknessLike = None,
+                     loads: Optional[Sequence[Mapping[str, Any]]] = None, contacts: Any = None,
+                     contact_width: Optional[float] = None, support: Optional[str] = None,
+                     **sections: Any) -> "Floe":
         """A polygon floe, meshed by the graded constrained Delaunay mesher.
 
         ``geometry``: a shapely Polygon (anything with ``__geo_interface__``) or a GeoJSON
@@ -244,7 +241,7 @@ class Floe:
         rings = polygon.get("coordinates") or []
         if not rings:
             raise ValueError("`geometry`: the polygon has no outline")
-        floe = {"shape": "polygon", "outline": _ring(rings[0]),
+        floe: JSONDict = {"shape": "polygon", "outline": _ring(rings[0]),
                 "holes": [_ring(r) for r in rings[1:]]}
         if patches:
             floe["patches"] = [{"name": str(name), "edges": [int(e) for e in edges]}
@@ -254,7 +251,7 @@ class Floe:
                          contacts, contact_width)
 
     @classmethod
-    def from_toml(cls, path, **sections):
+    def from_toml(cls, path: PathLike, **sections: Any) -> "Floe":
         """The floe of a TOML configuration file, as ``floecrack run FILE`` reads it (files
         it names are found relative to it; errors name its line and the key), updated by the
         ``sections`` given as keywords. The floe holds the resolved configuration."""
@@ -262,20 +259,25 @@ class Floe:
         return cls(resolved, **sections)
 
     @classmethod
-    def from_gmsh(cls, path, *, thickness=None, loads=None, contacts=None, contact_width=None,
-                  support=None, **sections):
+    def from_gmsh(cls, path: PathLike, *, thickness: ThicknessLike = None,
+                  loads: Optional[Sequence[Mapping[str, Any]]] = None, contacts: Any = None,
+                  contact_width: Optional[float] = None, support: Optional[str] = None,
+                  **sections: Any) -> "Floe":
         """A floe of a Gmsh MSH 4.1 file (ASCII or binary): its 3-node triangles, and its 1D
         physical groups as boundary patches named by ``$PhysicalNames``. Without ``loads``
         the paper's conditions apply on the patches ``left`` and ``right``. ``thickness``
         may be an (n,) array of nodal values in the order floecrack numbers the file's nodes
         (the order of ``$Nodes``, less nodes of no triangle; :attr:`Result.nodes`). The
         other arguments are those of :meth:`rectangle`."""
-        config = {"mesh": {"kind": "gmsh", "file": os.path.abspath(os.fspath(path))}}
+        config: JSONDict = {"mesh": {"kind": "gmsh", "file": os.path.abspath(os.fspath(path))}}
         return cls._made(config, thickness, loads, support, sections, contacts, contact_width)
 
     @classmethod
-    def from_mesh(cls, nodes, triangles, patches=None, *, thickness=None, loads=None,
-                  contacts=None, contact_width=None, support=None, **sections):
+    def from_mesh(cls, nodes: Any, triangles: Any, patches: Optional[Mapping[str, Any]] = None,
+                  *, thickness: ThicknessLike = None,
+                  loads: Optional[Sequence[Mapping[str, Any]]] = None, contacts: Any = None,
+                  contact_width: Optional[float] = None, support: Optional[str] = None,
+                  **sections: Any) -> "Floe":
         """A floe of any triangulation: ``nodes`` an (n, 2) array (m), ``triangles`` an
         (m, 3) array of 0-based node indices (either orientation), ``patches`` a dict
         ``{name: (k, 2) array of boundary edges}`` (node index pairs) naming parts of the
@@ -309,21 +311,24 @@ class Floe:
             if len(bad):
                 raise ValueError(f"`{argument}`: row {int(bad[0])} refers to a node beyond "
                                  f"the {len(points)} nodes")
-        mesh = (np.ascontiguousarray(points), cells, edges)
+        mesh: MeshArrays = (np.ascontiguousarray(points), cells, edges)
         return cls._made({"mesh": {"kind": "gmsh"}}, thickness, loads, support, sections,
                          contacts, contact_width, mesh=mesh)
 
     @classmethod
-    def _made(cls, config, thickness, loads, support, sections, contacts=None, width=None,
-              mesh=None, shape=None):
+    def _made(cls, config: JSONDict, thickness: ThicknessLike,
+              loads: Optional[Sequence[Mapping[str, Any]]], support: Optional[str],
+              sections: Dict[str, Any], contacts: Any = None, width: Optional[float] = None,
+              mesh: Optional[MeshArrays] = None,
+              shape: Optional[Tuple[int, int]] = None) -> "Floe":
         """A floe of ``config`` with the common arguments of the constructors: ``mesh`` the
         in-memory mesh arrays, if any; ``thickness`` nodal values (an array, of ``shape``
         on the structured mesh) are kept in memory too. ``contacts`` (an (n, 7) array)
         becomes a ``contacts`` load, as does every entry of ``loads`` that holds a
         ``contacts`` array instead of a ``file``; their tables are written into a folder the
         floe keeps for its lifetime."""
-        nodal = None
-        files = None
+        nodal: Optional[FloatArray] = None
+        files: Optional["tempfile.TemporaryDirectory[str]"] = None
         if _is_nodal(thickness):
             nodal = _nodal_values(thickness, shape)
             config["thickness"] = {"kind": "nodal"}
@@ -351,16 +356,19 @@ class Floe:
         return floe
 
     @property
-    def config(self):
+    def config(self) -> JSONDict:
         """The configuration dict as given (a copy; keys left out take their defaults)."""
         return copy.deepcopy(self._config)
 
-    def resolved(self):
+    def resolved(self) -> JSONDict:
         """The resolved configuration: every key with the value a run will use (as the
         run's ``config.toml``), as a dict."""
-        return json.loads(_native.resolve(self._config, *self._data(self._config)))
+        resolved: JSONDict = json.loads(_native.resolve(self._config,
+                                                        *self._data(self._config)))
+        return resolved
 
-    def run(self, loading=None, *, progress=None, force=False, **sections):
+    def run(self, loading: Union[str, Mapping[str, Any], None] = None, *,
+            progress: StepProgress = None, force: bool = False, **sections: Any) -> Result:
         """Solves the floe and returns its :class:`Result`.
 
         ``loading``: the ``[loading]`` section (``{"kind": "tension"}``, ``{"kind":
@@ -381,17 +389,18 @@ class Floe:
         """
         if isinstance(loading, str):
             loading = {"kind": loading}
-        extra = dict(sections)
+        extra: JSONDict = dict(sections)
         if loading is not None:
             extra["loading"] = loading
         config = _merge(copy.deepcopy(self._config), extra)
         mesh, nodal = self._data(config)
         return _run_with_progress(
-            progress, lambda: json.loads(_native.resolve(config, mesh, nodal)),
+            progress, lambda: _ramp_steps(json.loads(_native.resolve(config, mesh, nodal))),
             lambda callback: Result(_native.run(config, callback, mesh, nodal, force)))
 
-    def ramp(self, start=None, step=None, max=None, search=None, *, progress=None,
-             force=False, **sections):
+    def ramp(self, start: Optional[float] = None, step: Optional[float] = None,
+             max: Optional[float] = None, search: Optional[str] = None, *,
+             progress: StepProgress = None, force: bool = False, **sections: Any) -> Result:
         """Raises the load until the floe breaks (``loading.kind = "traction-ramp"``): from
         ``start`` by ``step`` up to ``max`` (N/m, or load factors with ``loads``),
         ``search="bisect"`` to bisect over the ramp's loads. Returns the :class:`Result`,
@@ -402,12 +411,13 @@ class Floe:
         return self.run(loading={k: v for k, v in loading.items() if v is not None},
                         progress=progress, force=force, **sections)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"floecrack.Floe({self._config!r})"
 
 
-def split(polygon, contacts, *, width=None, ramp=False, thickness=None, config=None,
-          progress=None, force=False):
+def split(polygon: Any, contacts: Any, *, width: Optional[float] = None, ramp: bool = False,
+          thickness: ThicknessLike = None, config: Optional[Mapping[str, Any]] = None,
+          progress: StepProgress = None, force: bool = False) -> Result:
     """``floecrack split``: does this floe break under these contact forces, and into which
     pieces?
 
@@ -431,7 +441,7 @@ def split(polygon, contacts, *, width=None, ramp=False, thickness=None, config=N
         )
     polygon = _plain(polygon)
     rows = _contact_rows(contacts)
-    config = copy.deepcopy(config or {})
+    config = copy.deepcopy(dict(config or {}))
     if thickness is not None:
         _merge(config, {"thickness": _thickness(thickness)})
     with tempfile.TemporaryDirectory(prefix="floecrack-split-") as tmp:
@@ -440,9 +450,9 @@ def split(polygon, contacts, *, width=None, ramp=False, thickness=None, config=N
         with open(floe_path, "w", encoding="utf-8") as f:
             json.dump(polygon, f)
         _write_contacts(contacts_path, rows)
-        total = {"loading": {"kind": "traction-ramp", "start": 0.1, "step": 0.1,
-                             "max": 100.0 if ramp else 1.0}}
+        total: JSONDict = {"loading": {"kind": "traction-ramp", "start": 0.1, "step": 0.1,
+                                       "max": 100.0 if ramp else 1.0}}
         return _run_with_progress(
-            progress, lambda: json.loads(_native.resolve(total)),
+            progress, lambda: _ramp_steps(json.loads(_native.resolve(total))),
             lambda callback: Result(_native.split(floe_path, contacts_path, width, ramp,
                                                   config, callback, force)))

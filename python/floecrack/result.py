@@ -5,28 +5,38 @@ the pieces and cracks, plots and the command line's files) and the GeoJSON featu
 import copy
 import json
 import os
+from typing import TYPE_CHECKING, Any, Callable, Dict, List, Optional, TypeVar
+
+from . import _native
+from ._types import FloatArray, IndexArray, JSONDict, PathLike
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+T = TypeVar("T")
 
 
 class _Feature:
     """A GeoJSON feature of ``fragments.geojson``: its geometry through
     ``__geo_interface__`` and its properties as attributes."""
 
-    def __init__(self, feature):
+    def __init__(self, feature: JSONDict) -> None:
         self._feature = feature
-        self.properties = dict(feature.get("properties") or {})
+        self.properties: JSONDict = dict(feature.get("properties") or {})
 
     @property
-    def __geo_interface__(self):
+    def __geo_interface__(self) -> JSONDict:
         """The GeoJSON geometry (``shapely.geometry.shape(self)`` makes it a shapely one)."""
-        return copy.deepcopy(self._feature["geometry"])
+        geometry: JSONDict = copy.deepcopy(self._feature["geometry"])
+        return geometry
 
-    def __getattr__(self, name):
+    def __getattr__(self, name: str) -> Any:
         properties = self.__dict__.get("properties", {})
         if name in properties:
             return properties[name]
         raise AttributeError(f"{type(self).__name__} has no attribute {name!r}")
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         shown = ", ".join(f"{k}={v!r}" for k, v in self.properties.items()
                           if not isinstance(v, (list, dict)))
         return f"{type(self).__name__}({shown})"
@@ -56,103 +66,114 @@ class Result:
     (m, 3) int64 are computed once.
     """
 
-    def __init__(self, run):
+    def __init__(self, run: _native.Run) -> None:
         self._run = run
-        self._cache = {}
+        self._cache: Dict[str, Any] = {}
 
-    def _get(self, name, make):
+    def _get(self, name: str, make: Callable[[], T]) -> T:
         if name not in self._cache:
             self._cache[name] = make()
-        return self._cache[name]
+        value: T = self._cache[name]
+        return value
 
     @property
-    def u(self):
+    def u(self) -> FloatArray:
         """Displacements, (n, 2) float64, m."""
         return self._get("u", self._run.displacement)
 
     @property
-    def s(self):
+    def s(self) -> FloatArray:
         """The phase field per node, (n,) float64: 1 intact ice, 0 fully broken."""
         return self._get("s", self._run.phase_field)
 
     @property
-    def h(self):
+    def h(self) -> FloatArray:
         """The thickness per node, (n,) float64, m."""
         return self._get("h", self._run.thickness)
 
     @property
-    def stress(self):
+    def stress(self) -> FloatArray:
         """The degraded membrane stress per triangle, (m, 3) float64: xx, yy, xy, N/m."""
         return self._get("stress", self._run.stress)
 
     @property
-    def nodes(self):
+    def nodes(self) -> FloatArray:
         """The mesh's nodes, (n, 2) float64, m."""
         return self._get("nodes", self._run.nodes)
 
     @property
-    def triangles(self):
+    def triangles(self) -> IndexArray:
         """The mesh's triangles, (m, 3) int64 node indices, counter-clockwise."""
         return self._get("triangles", self._run.triangles)
 
     @property
-    def summary(self):
+    def summary(self) -> JSONDict:
         """The dict of ``summary.json``: the outcome, the load steps, warnings, the mesh,
         the thickness, timings and the fragments."""
-        return copy.deepcopy(self._get("summary", lambda: json.loads(self._run.summary_json())))
+        summary: JSONDict = self._get("summary", lambda: json.loads(self._run.summary_json()))
+        return copy.deepcopy(summary)
 
     @property
-    def config(self):
+    def config(self) -> JSONDict:
         """The resolved configuration of the run, as a dict (the run's ``config.toml``, less
         the files :meth:`write` adds for a mesh or nodal thickness given in memory)."""
-        return json.loads(self._run.config_json())
+        config: JSONDict = json.loads(self._run.config_json())
+        return config
 
     @property
-    def fractured(self):
+    def fractured(self) -> bool:
         """Whether the floe broke."""
         return bool(self.summary["fractured"])
 
     @property
-    def critical_load(self):
+    def critical_load(self) -> Optional[float]:
         """The first load at which the floe broke: the traction (N/m) of the paper's ramp or,
         with ``loads``, the load factor; None when it did not break on a ramp."""
         summary = self.summary
-        value = summary.get("critical_load_factor")
-        return value if value is not None else summary.get("critical_load")
+        value: Optional[float] = summary.get("critical_load_factor")
+        if value is None:
+            value = summary.get("critical_load")
+        return value
 
     @property
-    def warnings(self):
+    def warnings(self) -> List[str]:
         """The run's warnings (as the command line prints them), a list of strings."""
         return list(self.summary["warnings"])
 
-    def _features(self):
-        return self._get("features", lambda: json.loads(self._run.fragments_json())["features"])
+    def _features(self) -> List[JSONDict]:
+        def read() -> List[JSONDict]:
+            features: List[JSONDict] = json.loads(self._run.fragments_json())["features"]
+            return features
+
+        return self._get("features", read)
 
     @property
-    def pieces(self):
+    def pieces(self) -> List[Piece]:
         """The fragments of the final state, a list of :class:`Piece` (one when it held)."""
         return [Piece(f) for f in self._features()
                 if f["geometry"]["type"] in ("Polygon", "MultiPolygon")]
 
     @property
-    def cracks(self):
+    def cracks(self) -> List[Crack]:
         """The cracks of the final state, a list of :class:`Crack`."""
         return [Crack(f) for f in self._features()
                 if f["geometry"]["type"] in ("LineString", "MultiLineString")]
 
-    def plot(self, ax=None, *, cmap="viridis", outline="crimson"):
+    def plot(self, ax: Optional["Axes"] = None, *, cmap: str = "viridis",
+             outline: str = "crimson") -> "Axes":
         """Draws the phase field s on the mesh (a ``tripcolor``, 0 broken to 1 intact) with
         the pieces outlined, on ``ax`` (the current axes when None); returns the axes.
         Needs matplotlib."""
         try:
             import matplotlib.pyplot as plt
+            from matplotlib.tri import Triangulation
         except ImportError:
             raise ImportError("Result.plot needs matplotlib: pip install matplotlib") from None
         if ax is None:
             ax = plt.gca()
         nodes = self.nodes
-        mesh = ax.tripcolor(nodes[:, 0], nodes[:, 1], self.triangles, self.s, cmap=cmap,
-                            vmin=0.0, vmax=1.0, shading="gouraud")
+        mesh = ax.tripcolor(Triangulation(nodes[:, 0], nodes[:, 1], self.triangles), self.s,
+                            cmap=cmap, vmin=0.0, vmax=1.0, shading="gouraud")
         for piece in self.pieces:
             for ring in piece.__geo_interface__["coordinates"]:
                 ax.plot([p[0] for p in ring], [p[1] for p in ring], color=outline,
@@ -163,7 +184,7 @@ class Result:
         ax.set_ylabel("y (m)")
         return ax
 
-    def write(self, directory):
+    def write(self, directory: PathLike) -> None:
         """Writes the command line's files into ``directory`` (created when missing):
         ``config.toml``, ``fields.vtu``, ``thickness.png``, ``phase.png``, ``ramp.png`` for a
         ramp, ``fragments.geojson`` when it broke and, last, ``summary.json``. A mesh or
@@ -173,7 +194,7 @@ class Result:
         DIR/config.toml`` runs the same floe."""
         self._run.write(os.fspath(directory))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         summary = self.summary
         return (f"floecrack.Result(fractured={summary['fractured']}, "
                 f"critical_load={self.critical_load!r}, pieces={summary['fragments']['count']}, "

@@ -3,6 +3,7 @@
 the `floecrack` binary of target/release (or $FLOECRACK_BIN) and are skipped without it."""
 
 import importlib.metadata
+import importlib.resources
 import json
 import os
 import pathlib
@@ -56,6 +57,13 @@ def test_version_is_the_crates():
     assert floecrack.__version__ == version
     assert re.search(r'^version = "([^"]+)"', cargo, re.M).group(1) == version
     assert importlib.metadata.version("floecrack") == version
+
+
+def test_the_package_ships_its_type_information():
+    # PEP 561: the marker and the stubs of the compiled module are in the installed package.
+    package = importlib.resources.files("floecrack")
+    assert (package / "py.typed").is_file()
+    assert (package / "_native.pyi").is_file()
 
 
 def test_arrays_shapes_and_dtypes(coarse):
