@@ -8,6 +8,7 @@ import os
 from typing import TYPE_CHECKING, Any, Callable, Dict, List, Optional, TypeVar
 
 from . import _native
+from ._plot import _phase_plot
 from ._types import FloatArray, IndexArray, JSONDict, PathLike
 
 if TYPE_CHECKING:
@@ -164,25 +165,8 @@ class Result:
         """Draws the phase field s on the mesh (a ``tripcolor``, 0 broken to 1 intact) with
         the pieces outlined, on ``ax`` (the current axes when None); returns the axes.
         Needs matplotlib."""
-        try:
-            import matplotlib.pyplot as plt
-            from matplotlib.tri import Triangulation
-        except ImportError:
-            raise ImportError("Result.plot needs matplotlib: pip install matplotlib") from None
-        if ax is None:
-            ax = plt.gca()
-        nodes = self.nodes
-        mesh = ax.tripcolor(Triangulation(nodes[:, 0], nodes[:, 1], self.triangles), self.s,
-                            cmap=cmap, vmin=0.0, vmax=1.0, shading="gouraud")
-        for piece in self.pieces:
-            for ring in piece.__geo_interface__["coordinates"]:
-                ax.plot([p[0] for p in ring], [p[1] for p in ring], color=outline,
-                        linewidth=1.0)
-        ax.figure.colorbar(mesh, ax=ax, label="phase field s")
-        ax.set_aspect("equal")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        return ax
+        return _phase_plot(ax, self.nodes, self.triangles, self.s, self.pieces, cmap, outline,
+                           "Result.plot")
 
     def write(self, directory: PathLike) -> None:
         """Writes the command line's files into ``directory`` (created when missing):

@@ -1,7 +1,17 @@
-//! The native half of the `floecrack` Python package: configurations from Python dicts, runs
-//! with the GIL released, and the results as numpy arrays. The Python half
-//! (`python/floecrack/__init__.py`) builds the dicts (rectangles, polygons, loads) and wraps
-//! these functions in documented classes; everything numerical is the floecrack crate's.
+//! The native half of the `floecrack` Python package: the library's objects as classes
+//! (`Polygon`, `Mesh`, `Material`, `Problem`, the protocols' runs and their `Solution`,
+//! `fragments`), configurations from Python dicts, runs with the GIL released, and the
+//! results as numpy arrays. The Python half (`python/floecrack/`) wraps these in documented
+//! classes and adds conveniences (shapely and GeoJSON geometry, plots); everything numerical
+//! is the floecrack crate's.
+
+mod arrays;
+mod choices;
+mod detached;
+mod geometry;
+mod mesh;
+mod problem;
+mod protocols;
 
 use floecrack::config::{Config, ConfigError, ConfigSource};
 use floecrack::ensemble;
@@ -11,7 +21,7 @@ use floecrack::output::{self, Summary};
 use floecrack::post::{self, fragments};
 use floecrack::record;
 use floecrack::solver::{Cancel, SolverError};
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -25,6 +35,15 @@ pyo3::create_exception!(
     PyRuntimeError,
     "The solver failed on a valid input: a factorisation that failed, a NaN in the staggered \
      iteration. The message is the command line's."
+);
+
+pyo3::create_exception!(
+    floecrack,
+    MemoryLimitError,
+    PyValueError,
+    "A run refused before it starts: the memory its mesh needs (estimated from the node \
+     count, and the number of floes run at a time) exceeds the memory available. Choose a \
+     coarser mesh or fewer jobs, or pass force=True to try anyway."
 );
 
 /// A Python value as a TOML value; `path` is its dotted key, for the error message.
@@ -196,42 +215,46 @@ fn index_rows<const N: usize>(
         .collect()
 }
 
-/// The in-memory data of a run: the mesh arrays (nodes (n, 2) in m, triangles (m, 3) and
-/// patches {name: (k, 2)} as 0-based node indices), checked as a Gmsh file's mesh is, and
-/// the nodal thickness (n,) in m.
+/// The mesh of arrays: nodes (n, 2) in m, triangles (m, 3) and patches {name: (k, 2)} as
+/// 0-based node indices, checked as a Gmsh file's mesh is ([`Mesh::new`]).
+pub(crate) fn mesh_from_arrays(
+    nodes: &PyReadonlyArray2<'_, f64>,
+    triangles: &PyReadonlyArray2<'_, i64>,
+    patches: &Bound<'_, PyDict>,
+) -> PyResult<Mesh> {
+    let view = nodes.as_array();
+    if view.ncols() != 2 {
+        return Err(PyValueError::new_err(format!(
+            "`nodes`: expected 2 columns (x, y), got {}",
+            view.ncols()
+        )));
+    }
+    let nodes: Vec<[f64; 2]> = view.rows().into_iter().map(|r| [r[0], r[1]]).collect();
+    let triangles = index_rows::<3>(triangles, "triangles")?;
+    let mut named = Vec::with_capacity(patches.len());
+    for (name, edges) in patches.iter() {
+        let name: String = name.extract()?;
+        if name.contains(['"', '\n', '\r']) {
+            return Err(PyValueError::new_err(format!(
+                "`patches`: {name:?} is not a patch name (no double quotes or line breaks)"
+            )));
+        }
+        let edges: PyReadonlyArray2<'_, i64> = edges.extract()?;
+        let edges = index_rows::<2>(&edges, &format!("patches[{name:?}]"))?;
+        named.push(Patch::new(name, edges));
+    }
+    Mesh::new(nodes, triangles, named).map_err(|e| PyValueError::new_err(format!("the mesh: {e}")))
+}
+
+/// The in-memory data of a run: the mesh arrays (see [`mesh_from_arrays`]) and the nodal
+/// thickness (n,) in m.
 fn floe_data(
     mesh: Option<MeshArrays<'_>>,
     thickness: Option<PyReadonlyArray1<'_, f64>>,
 ) -> PyResult<FloeData> {
     let mesh = match mesh {
         None => None,
-        Some((nodes, triangles, patches)) => {
-            let view = nodes.as_array();
-            if view.ncols() != 2 {
-                return Err(PyValueError::new_err(format!(
-                    "`nodes`: expected 2 columns (x, y), got {}",
-                    view.ncols()
-                )));
-            }
-            let nodes: Vec<[f64; 2]> = view.rows().into_iter().map(|r| [r[0], r[1]]).collect();
-            let triangles = index_rows::<3>(&triangles, "triangles")?;
-            let mut named = Vec::with_capacity(patches.len());
-            for (name, edges) in patches.iter() {
-                let name: String = name.extract()?;
-                if name.contains(['"', '\n', '\r']) {
-                    return Err(PyValueError::new_err(format!(
-                        "`patches`: {name:?} is not a patch name (no double quotes or line breaks)"
-                    )));
-                }
-                let edges: PyReadonlyArray2<'_, i64> = edges.extract()?;
-                let edges = index_rows::<2>(&edges, &format!("patches[{name:?}]"))?;
-                named.push(Patch::new(name, edges));
-            }
-            Some(
-                Mesh::new(nodes, triangles, named)
-                    .map_err(|e| PyValueError::new_err(format!("the mesh: {e}")))?,
-            )
-        }
+        Some((nodes, triangles, patches)) => Some(mesh_from_arrays(&nodes, &triangles, &patches)?),
     };
     let nodal_thickness = thickness.map(|t| t.as_array().to_vec());
     Ok(FloeData {
@@ -250,8 +273,8 @@ fn estimated_nodes(config: &Config, data: &FloeData) -> Option<u64> {
 
 /// Refuses, as the command line does, a mesh of about `nodes` nodes run `parallel` at a
 /// time whose memory estimate exceeds the memory available (`what` names the function): an
-/// allocation failure would abort the interpreter, a ValueError does not.
-fn check_memory(nodes: Option<u64>, parallel: usize, what: &str) -> PyResult<()> {
+/// allocation failure would abort the interpreter, a [`MemoryLimitError`] does not.
+pub(crate) fn check_memory(nodes: Option<u64>, parallel: usize, what: &str) -> PyResult<()> {
     let (Some(nodes), Some(available)) = (nodes, experiment::available_memory()) else {
         return Ok(());
     };
@@ -265,7 +288,7 @@ fn check_memory(nodes: Option<u64>, parallel: usize, what: &str) -> PyResult<()>
     } else {
         (String::new(), "")
     };
-    Err(PyValueError::new_err(format!(
+    Err(MemoryLimitError::new_err(format!(
         "{what}: a mesh of about {nodes} nodes needs about {:.1} GiB{jobs}, more than the {:.1} GiB of memory available; choose a coarser mesh{fewer}, or pass force=True to try anyway",
         gib(need),
         gib(available),
@@ -273,7 +296,7 @@ fn check_memory(nodes: Option<u64>, parallel: usize, what: &str) -> PyResult<()>
 }
 
 /// Why a run failed, mapped as the command line maps it.
-enum RunFailure {
+pub(crate) enum RunFailure {
     Setup(SolverError),
     Solve(SolverError),
 }
@@ -296,14 +319,10 @@ impl From<RunFailure> for PyErr {
 /// hook: nothing is printed.
 struct Interrupted;
 
-/// Sets up and runs the floe of `config` (with `data` in place of files) on a worker thread,
-/// the GIL released, while the calling thread watches: after every load step it takes the
-/// GIL to run Python's signal handlers and call `progress(index, step_json)` (the worker
-/// waits for it), and between steps it does the same for the signal handlers every 50 ms.
-/// A Ctrl-C (`KeyboardInterrupt`) or an exception of `progress` raises the run's cancel
-/// flag, which the staggered iteration looks at before every iteration, so the run stops
-/// within one iteration, even in the middle of a long load step, and the exception is
-/// raised. Nothing has been written: a run writes no files.
+/// Sets up and runs the floe of `config` (with `data` in place of files) with the GIL
+/// released, interruptible by Ctrl-C and by an exception of `progress` (see
+/// [`detached::detached`]), which is called as `progress(index, step_json)` after every load
+/// step. Nothing has been written: a run writes no files.
 fn run_config(
     py: Python<'_>,
     config: Config,
@@ -312,83 +331,16 @@ fn run_config(
     split: bool,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Run> {
-    use std::sync::mpsc;
     let cancel = Cancel::new();
-    let stopped: Mutex<Option<PyErr>> = Mutex::new(None);
-    let stop = |e: PyErr| {
-        if let Ok(mut s) = stopped.lock() {
-            s.get_or_insert(e);
-        }
-        cancel.cancel();
-    };
-    // Each finished step (its index and, for `progress`, its JSON) goes to the calling
-    // thread, which answers once it has run the handlers and the callback.
-    let (step_sender, steps) = mpsc::channel::<(usize, Option<String>)>();
-    let (answer, answers) = mpsc::channel::<()>();
-    let with_json = progress.is_some();
-    let outcome = py.detach(|| {
-        // Receivers are owned by the thread that reads them.
-        let steps = steps;
-        std::thread::scope(|scope| {
-            let worker = scope.spawn(|| -> Result<(Floe, RunReport), RunFailure> {
-                // Owned here, so that the channel closes when the worker ends.
-                let (step_sender, answers) = (step_sender, answers);
-                let mut floe = Floe::with_data(&config, data).map_err(RunFailure::Setup)?;
-                floe.set_cancel(Some(cancel.clone()));
-                let mut index = 0usize;
-                let report = floe
-                    .run(|step, _| {
-                        index += 1;
-                        if cancel.is_cancelled() {
-                            return;
-                        }
-                        let text = with_json
-                            .then(|| serde_json::to_string(step).ok())
-                            .flatten();
-                        if step_sender.send((index, text)).is_ok() {
-                            let _ = answers.recv();
-                        }
-                    })
-                    .map_err(RunFailure::Solve)?;
-                Ok((floe, report))
-            });
-            loop {
-                match steps.recv_timeout(std::time::Duration::from_millis(50)) {
-                    Ok((index, text)) => {
-                        let checked = Python::attach(|py| -> PyResult<()> {
-                            py.check_signals()?;
-                            if let (Some(callback), Some(text)) = (&progress, text) {
-                                callback.call1(py, (index, text))?;
-                            }
-                            Ok(())
-                        });
-                        if let Err(e) = checked {
-                            stop(e);
-                        }
-                        let _ = answer.send(());
-                    }
-                    Err(mpsc::RecvTimeoutError::Timeout) => {
-                        if !cancel.is_cancelled()
-                            && let Err(e) = Python::attach(|py| py.check_signals())
-                        {
-                            stop(e);
-                        }
-                    }
-                    Err(mpsc::RecvTimeoutError::Disconnected) => break,
-                }
-            }
-            worker.join()
-        })
-    });
-    // A Ctrl-C or an exception of `progress` wins over how the run ended (cancelled, or
-    // finished when it came after the last iteration).
-    if let Some(e) = stopped.lock().ok().and_then(|mut s| s.take()) {
-        return Err(e);
-    }
-    let (floe, report) = match outcome {
-        Ok(result) => result.map_err(PyErr::from)?,
-        Err(payload) => std::panic::resume_unwind(payload),
-    };
+    let outcome = detached::detached(py, &cancel, progress, |steps| {
+        let mut floe = Floe::with_data(&config, data).map_err(RunFailure::Setup)?;
+        floe.set_cancel(Some(cancel.clone()));
+        let report = floe
+            .run(|step, _| steps.report(step))
+            .map_err(RunFailure::Solve)?;
+        Ok::<_, RunFailure>((floe, report))
+    })?;
+    let (floe, report) = outcome?;
     Ok(Run {
         floe,
         report,
@@ -676,76 +628,43 @@ struct Run {
     split: bool,
 }
 
-/// A (rows, columns) array owning `values` (no copy).
-fn matrix<'py, T: numpy::Element>(
-    py: Python<'py>,
-    values: Vec<T>,
-    columns: usize,
-) -> PyResult<Bound<'py, PyArray2<T>>> {
-    let rows = values.len() / columns;
-    PyArray1::from_vec(py, values).reshape([rows, columns])
-}
-
-/// A read-only numpy array of `columns` columns (1: a vector) over `values`, which the run
-/// `owner` holds: no copy, the run kept alive as the array's base.
-fn borrowed<'py>(
-    owner: &Bound<'py, Run>,
-    values: &[f64],
-    columns: usize,
-) -> PyResult<Bound<'py, PyAny>> {
-    let view = numpy::ndarray::ArrayView1::from(values);
-    // SAFETY: `values` is owned by the frozen `Run` (no method mutates it) that `owner` is,
-    // and the array holds a reference to `owner` as its base, so the memory outlives the
-    // array; the array is made read-only before Python sees it, so nothing writes to it.
-    let array = unsafe { PyArray1::borrow_from_array(&view, owner.clone().into_any()) };
-    let kwargs = PyDict::new(owner.py());
-    kwargs.set_item("write", false)?;
-    array.call_method("setflags", (), Some(&kwargs))?;
-    if columns == 1 {
-        Ok(array.into_any())
-    } else {
-        Ok(array.reshape([values.len() / columns, columns])?.into_any())
-    }
-}
-
 #[pymethods]
 impl Run {
     /// Displacements (n, 2), m: a read-only view of the solver's own array.
     fn displacement<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
-        borrowed(slf, slf.get().floe.solver().displacement(), 2)
+        // SAFETY: the frozen run owns its solver, which no method changes.
+        unsafe { arrays::borrowed(slf, slf.get().floe.solver().displacement(), 2) }
     }
 
     /// The phase field per node (n,): a read-only view of the solver's own array.
     fn phase_field<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
-        borrowed(slf, slf.get().floe.solver().phase_field(), 1)
+        // SAFETY: the frozen run owns its solver, which no method changes.
+        unsafe { arrays::borrowed(slf, slf.get().floe.solver().phase_field(), 1) }
     }
 
     /// The thickness per node (n,), m: a read-only view of the solver's own array.
     fn thickness<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
-        borrowed(slf, &slf.get().floe.solver().elements().nodal_thickness, 1)
+        // SAFETY: the frozen run owns its solver, which no method changes.
+        unsafe { arrays::borrowed(slf, &slf.get().floe.solver().elements().nodal_thickness, 1) }
     }
 
     /// The degraded membrane stress per triangle (m, 3): xx, yy, xy, N/m.
     fn stress<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let s = self.floe.solver();
         let fields = post::element_fields(s.discretisation(), s.state());
-        matrix(py, fields.stress.into_iter().flatten().collect(), 3)
+        arrays::matrix(py, fields.stress.into_iter().flatten().collect(), 3)
     }
 
     /// Node coordinates (n, 2), m: a read-only view of the mesh's own array.
     fn nodes<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
-        borrowed(
-            slf,
-            slf.get().floe.solver().mesh().nodes().as_flattened(),
-            2,
-        )
+        let nodes = slf.get().floe.solver().mesh().nodes().as_flattened();
+        // SAFETY: the frozen run owns its solver and its mesh, which no method changes.
+        unsafe { arrays::borrowed(slf, nodes, 2) }
     }
 
     /// Triangles (m, 3) as node indices, counter-clockwise.
     fn triangles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
-        let triangles = self.floe.solver().mesh().triangles();
-        let flat = triangles.iter().flatten().map(|&k| k as i64).collect();
-        matrix(py, flat, 3)
+        arrays::index_matrix(py, self.floe.solver().mesh().triangles())
     }
 
     /// `summary.json`'s text.
@@ -808,5 +727,16 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(split, m)?)?;
     m.add_function(wrap_pyfunction!(run_ensemble, m)?)?;
     m.add_class::<Run>()?;
+    m.add("MemoryLimitError", m.py().get_type::<MemoryLimitError>())?;
+    m.add_class::<geometry::PyPolygon>()?;
+    m.add_class::<mesh::PyMesh>()?;
+    m.add_class::<problem::PyMaterial>()?;
+    m.add_class::<problem::PySolverOptions>()?;
+    m.add_class::<problem::PyProblem>()?;
+    m.add_class::<protocols::PyRampOptions>()?;
+    m.add_class::<protocols::Solution>()?;
+    m.add_function(wrap_pyfunction!(protocols::traction_ramp, m)?)?;
+    m.add_function(wrap_pyfunction!(protocols::displacement_loading, m)?)?;
+    m.add_function(wrap_pyfunction!(protocols::phase_fragments, m)?)?;
     Ok(())
 }
