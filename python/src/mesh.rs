@@ -185,7 +185,7 @@ impl PyMesh {
         Ok(PyMesh { mesh })
     }
 
-    /// The MSH 4.1 text of the mesh, which [`from_gmsh`] reads back as the same mesh.
+    /// The MSH 4.1 text of the mesh, which `from_gmsh` reads back as the same mesh.
     fn msh_text(&self) -> PyResult<String> {
         gmsh::msh_text(&self.mesh).map_err(|e| PyValueError::new_err(e.to_string()))
     }

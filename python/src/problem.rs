@@ -474,7 +474,7 @@ impl PyProblem {
         self.changed(|p| p.dirichlet.push(condition))
     }
 
-    /// As [`dirichlet_patch`], at the nodes `nodes`.
+    /// As `dirichlet_patch`, at the nodes `nodes`.
     #[pyo3(signature = (nodes, component="both", value=0.0, scaled=false))]
     fn dirichlet_nodes(
         &mut self,
