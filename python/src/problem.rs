@@ -6,11 +6,11 @@ use floecrack::physics::material::{
     FractureModel, Lame, Material, PAPER_POISSON_RATIO, PAPER_YOUNGS_MODULUS, PsiForm, Split,
     SplitMode, ToughnessScaling,
 };
+use floecrack::physics::thickness::Thickness;
 use floecrack::problem::{Component, Dirichlet, Load, PhaseBoundary, PhaseMass, Problem, Support};
 use floecrack::solver::{
     Acceleration, ElasticitySolver, Irreversibility, PhaseSolver, SolverOptions,
 };
-use floecrack::physics::thickness::Thickness;
 use numpy::PyReadonlyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;

@@ -4,8 +4,8 @@
 //! ([`floecrack::post::fragments`]).
 
 use floecrack::fem::Elements;
-use floecrack::physics::material::{ICE_DENSITY, PAPER_LENGTH_SCALE};
 use floecrack::mesh::Mesh;
+use floecrack::physics::material::{ICE_DENSITY, PAPER_LENGTH_SCALE};
 use floecrack::post::{self, fragments};
 use floecrack::problem::Problem;
 use floecrack::protocols::{

@@ -7,14 +7,21 @@
 //! bundled font of [`crate::plot`]. Every picture is encoded in memory and written
 //! atomically, so a reader never sees half an image.
 
+pub use super::gallery::{GalleryColumn, write_gallery_png};
+pub use super::ramp::write_ramp_png;
+pub use super::raster::Raster;
+pub(crate) use super::raster::{bounding_box, clip_segment};
+pub(crate) use super::words::length_words;
+pub use super::words::{
+    Labels, LoadingWords, outcome_label, outcome_words, outcome_words_with, significant,
+};
 use crate::io::output::{OutputError, write_atomic};
 use crate::mesh::Mesh;
 use crate::physics::thickness::ThicknessField;
-use crate::plot::{self, Area, FONT_FAMILY, Padding, diverging, padded_range, sequential};
+use crate::plot::{self, Area, FONT_FAMILY, diverging, sequential};
 use crate::post::fragments::Fragments;
 use crate::protocols::RunReport;
 use crate::solver::Staggered;
-use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::ops::Range;
@@ -29,191 +36,6 @@ pub enum FigureError {
     /// The finished image could not be written.
     #[error(transparent)]
     Write(#[from] OutputError),
-}
-
-/// For every pixel of a picture of a rectangle of the plane, the triangle of a mesh that
-/// covers the pixel's centre and the centre's barycentric coordinates in it.
-///
-/// Sampling a P1 field through these coordinates reproduces it exactly at the pixel centres
-/// (P1 is linear on each triangle). Pixels whose centre no triangle covers stay empty, so a
-/// floe of any shape is drawn with its outline.
-#[derive(Debug, Clone)]
-pub struct Raster {
-    width_px: usize,
-    height_px: usize,
-    origin: [f64; 2],
-    size: [f64; 2],
-    cover: Vec<Option<(usize, [f64; 3])>>,
-}
-
-impl Raster {
-    /// The raster of the rectangle with lower-left corner `origin` and side lengths `size`
-    /// (m), `width_px` × `height_px` pixels, row 0 at the top (image order).
-    pub fn new(
-        mesh: &Mesh,
-        origin: [f64; 2],
-        size: [f64; 2],
-        width_px: usize,
-        height_px: usize,
-    ) -> Raster {
-        let mut raster = Raster {
-            width_px,
-            height_px,
-            origin,
-            size,
-            cover: vec![None; width_px * height_px],
-        };
-        if width_px == 0 || height_px == 0 {
-            return raster;
-        }
-        let dx = size[0] / width_px as f64;
-        let dy = size[1] / height_px as f64;
-        // Pixel column i has its centre at x = origin + (i + ½)dx, so the columns whose
-        // centres can lie in [lo, hi] are ceil(lo/dx − ½) ..= floor(hi/dx − ½).
-        let span = |lo: f64, hi: f64, o: f64, d: f64, n: usize| {
-            let first = ((lo - o) / d - 0.5).ceil().max(0.0) as usize;
-            let last = ((hi - o) / d - 0.5).floor();
-            if last < 0.0 {
-                return first..first;
-            }
-            first..(last as usize + 1).min(n)
-        };
-        for (t, tri) in mesh.triangles().iter().enumerate() {
-            let p = tri.map(|n| mesh.nodes()[n]);
-            let (xmin, xmax) = (
-                p[0][0].min(p[1][0]).min(p[2][0]),
-                p[0][0].max(p[1][0]).max(p[2][0]),
-            );
-            let (ymin, ymax) = (
-                p[0][1].min(p[1][1]).min(p[2][1]),
-                p[0][1].max(p[1][1]).max(p[2][1]),
-            );
-            // Rows count from the top: y = origin + size − (j + ½)dy.
-            let top = origin[1] + size[1];
-            let rows = span(top - ymax, top - ymin, 0.0, dy, height_px);
-            for i in span(xmin, xmax, origin[0], dx, width_px) {
-                for j in rows.clone() {
-                    let cell = &mut raster.cover[j * width_px + i];
-                    if cell.is_some() {
-                        continue;
-                    }
-                    let x = [
-                        origin[0] + (i as f64 + 0.5) * dx,
-                        top - (j as f64 + 0.5) * dy,
-                    ];
-                    let b = barycentric(p, x);
-                    // Centres on a shared edge belong to whichever triangle comes first;
-                    // the tolerance only keeps them from falling through both.
-                    if b.iter().all(|&c| c >= -1e-12) {
-                        *cell = Some((t, b));
-                    }
-                }
-            }
-        }
-        raster
-    }
-
-    /// The raster of a mesh's bounding box.
-    pub fn of_mesh(mesh: &Mesh, width_px: usize, height_px: usize) -> Raster {
-        let (origin, size) = bounding_box(mesh);
-        Raster::new(mesh, origin, size, width_px, height_px)
-    }
-
-    /// Width and height in pixels.
-    pub fn dimensions(&self) -> (usize, usize) {
-        (self.width_px, self.height_px)
-    }
-
-    /// The centre of pixel (column `i`, row `j` from the top), m.
-    pub fn pixel_centre(&self, i: usize, j: usize) -> [f64; 2] {
-        let dx = self.size[0] / self.width_px as f64;
-        let dy = self.size[1] / self.height_px as f64;
-        [
-            self.origin[0] + (i as f64 + 0.5) * dx,
-            self.origin[1] + self.size[1] - (j as f64 + 0.5) * dy,
-        ]
-    }
-
-    /// The P1 field with nodal values `nodal` at the centre of pixel (`i`, `j`); `None` off
-    /// the mesh.
-    pub fn value(&self, mesh: &Mesh, nodal: &[f64], i: usize, j: usize) -> Option<f64> {
-        self.cover[j * self.width_px + i].map(|(t, b)| {
-            let n = mesh.triangles()[t];
-            b[0] * nodal[n[0]] + b[1] * nodal[n[1]] + b[2] * nodal[n[2]]
-        })
-    }
-
-    /// A nodal vector field stored interleaved (v1, v2 per node), at the centre of pixel
-    /// (`i`, `j`).
-    pub fn vector(&self, mesh: &Mesh, interleaved: &[f64], i: usize, j: usize) -> Option<[f64; 2]> {
-        self.cover[j * self.width_px + i].map(|(t, b)| {
-            let n = mesh.triangles()[t];
-            let c = |k: usize| {
-                b[0] * interleaved[2 * n[0] + k]
-                    + b[1] * interleaved[2 * n[1] + k]
-                    + b[2] * interleaved[2 * n[2] + k]
-            };
-            [c(0), c(1)]
-        })
-    }
-}
-
-/// Barycentric coordinates of `x` in the triangle `p`.
-fn barycentric(p: [[f64; 2]; 3], x: [f64; 2]) -> [f64; 3] {
-    let det = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[2][0] - p[0][0]) * (p[1][1] - p[0][1]);
-    let b1 =
-        ((x[0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[2][0] - p[0][0]) * (x[1] - p[0][1])) / det;
-    let b2 =
-        ((p[1][0] - p[0][0]) * (x[1] - p[0][1]) - (x[0] - p[0][0]) * (p[1][1] - p[0][1])) / det;
-    [1.0 - b1 - b2, b1, b2]
-}
-
-/// Lower-left corner and side lengths of the mesh's bounding box, m.
-fn bounding_box(mesh: &Mesh) -> ([f64; 2], [f64; 2]) {
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    for p in mesh.nodes() {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    if mesh.nodes().is_empty() {
-        return ([0.0; 2], [1.0; 2]);
-    }
-    (lo, [hi[0] - lo[0], hi[1] - lo[1]])
-}
-
-/// The part of the segment a–b inside the box `origin` + `size` (Liang–Barsky), if any.
-fn clip_segment(
-    a: [f64; 2],
-    b: [f64; 2],
-    origin: [f64; 2],
-    size: [f64; 2],
-) -> Option<([f64; 2], [f64; 2])> {
-    let d = [b[0] - a[0], b[1] - a[1]];
-    let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for c in 0..2 {
-        let (lo, hi) = (origin[c], origin[c] + size[c]);
-        if d[c] == 0.0 {
-            if a[c] < lo || a[c] > hi {
-                return None;
-            }
-            continue;
-        }
-        let (mut u, mut v) = ((lo - a[c]) / d[c], (hi - a[c]) / d[c]);
-        if u > v {
-            std::mem::swap(&mut u, &mut v);
-        }
-        t0 = t0.max(u);
-        t1 = t1.min(v);
-    }
-    (t0 <= t1).then(|| {
-        (
-            [a[0] + t0 * d[0], a[1] + t0 * d[1]],
-            [a[0] + t1 * d[0], a[1] + t1 * d[1]],
-        )
-    })
 }
 
 /// The colour of thickness `h` on a floe of intact thickness `intact`: thinner ice brighter,
@@ -348,138 +170,12 @@ impl FloePicture {
     }
 }
 
-/// The words of a floe's pictures, from its study: the intact thickness (top of the
-/// thickness colour bar, m), the loading and the thickness model.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Labels {
-    pub intact_thickness: f64,
-    pub loading: LoadingWords,
-    /// E.g. "random network, seed 3".
-    pub thickness_model: String,
-}
-
-/// A run's loading, as its pictures and progress lines name it.
-#[derive(Debug, Clone, PartialEq)]
-pub enum LoadingWords {
-    /// This many loads on any part of the boundary, scaled by a load factor.
-    Loads(usize),
-    /// A prescribed displacement of the paper's left edge: its name ("tension"), symbol
-    /// ("D", or "u2": the paper's D̄ written out, since the text renderer cannot place a
-    /// combining macron) and value (m).
-    Displacement {
-        name: &'static str,
-        symbol: &'static str,
-        value: f64,
-    },
-    /// The paper's traction ramp on the left edge (the load factor is L in N/m).
-    TractionRamp,
-}
-
-impl LoadingWords {
-    /// The loading and its load in words: "tension, D = 5 mm", "shear, u2 = 50 mm",
-    /// "traction ramp, L = 60 kN/m", "3 loads × 2.5" (`load` is the last load factor of a
-    /// ramp, if any).
-    pub fn describe(&self, load: Option<f64>) -> String {
-        match *self {
-            LoadingWords::Loads(n) => {
-                let what = if n == 1 {
-                    "1 load".to_string()
-                } else {
-                    format!("{n} loads")
-                };
-                match load {
-                    Some(factor) => format!("{what} \u{d7} {}", significant(factor)),
-                    None => what,
-                }
-            }
-            LoadingWords::Displacement {
-                name,
-                symbol,
-                value,
-            } => format!("{name}, {symbol} = {}", length_words(value)),
-            LoadingWords::TractionRamp => match load {
-                Some(l) => format!("traction ramp, L = {} kN/m", significant(l / 1e3)),
-                None => "traction ramp".to_string(),
-            },
-        }
-    }
-
-    /// The load of one step in words, for progress lines: "load factor 2.5",
-    /// "L = 60.0 kN/m", or the displacement loading's name.
-    pub fn step(&self, load: Option<f64>) -> String {
-        match (load, self) {
-            (Some(l), LoadingWords::Loads(_)) => format!("load factor {l}"),
-            (Some(l), _) => format!("L = {:.1} kN/m", l / 1e3),
-            (None, LoadingWords::Displacement { name, .. }) => name.to_string(),
-            (None, LoadingWords::Loads(_)) => "loads".to_string(),
-            (None, LoadingWords::TractionRamp) => "traction-ramp".to_string(),
-        }
-    }
-}
-
-/// The result of a run in words.
-pub fn outcome_label(report: &RunReport) -> String {
-    match report.critical_load_factor {
-        Some(factor) => format!("critical load factor {}", significant(factor)),
-        None => outcome_words(report.critical_load, report.fractured),
-    }
-}
-
-/// "critical load 60 kN/m" (`critical_load` in N/m), "fractured" or "not fractured".
-pub fn outcome_words(critical_load: Option<f64>, fractured: bool) -> String {
-    outcome_words_with(critical_load, fractured, significant)
-}
-
-/// [`outcome_words`] with the critical load in kN/m written by `kn_per_m`, e.g. to one
-/// decimal ("critical load 60.0 kN/m", as `floecrack run` prints it).
-pub fn outcome_words_with(
-    critical_load: Option<f64>,
-    fractured: bool,
-    kn_per_m: impl Fn(f64) -> String,
-) -> String {
-    match (critical_load, fractured) {
-        (Some(l), _) => format!("critical load {} kN/m", kn_per_m(l / 1e3)),
-        (None, true) => "fractured".to_string(),
-        (None, false) => "not fractured".to_string(),
-    }
-}
-
-/// A length in the unit that reads best: "5 mm", "50 mm", "1.2 m".
-fn length_words(metres: f64) -> String {
-    if metres.abs() < 1.0 {
-        format!("{} mm", significant(metres * 1e3))
-    } else {
-        format!("{} m", significant(metres))
-    }
-}
-
-/// A number with at most three significant digits and no trailing zeros.
-pub fn significant(x: f64) -> String {
-    if x == 0.0 {
-        // Also for −0, which would print as "-0".
-        return "0".to_string();
-    }
-    if !x.is_finite() {
-        return format!("{x}");
-    }
-    // At most six decimals: axis ticks computed in floating point land on values like
-    // −1.1e-16 for 0, which then print as 0.
-    let digits = (2 - x.abs().log10().floor() as i32).clamp(0, 6) as usize;
-    let text = format!("{x:.digits$}");
-    let text = if text.contains('.') {
-        text.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        text
-    };
-    if text == "-0" { "0".to_string() } else { text }
-}
-
-fn draw_failure(e: impl std::fmt::Display) -> String {
+pub(crate) fn draw_failure(e: impl std::fmt::Display) -> String {
     e.to_string()
 }
 
 /// Draws with `draw` on a white `size` image and writes it as PNG to `path`.
-fn render_png(
+pub(crate) fn render_png(
     path: &Path,
     size: (u32, u32),
     draw: impl FnOnce(&Area) -> Result<(), String>,
@@ -494,26 +190,26 @@ fn render_png(
 
 /// Which field a floe panel shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Field {
+pub(crate) enum Field {
     Thickness,
     Phase,
 }
 
 /// Text sizes of a panel, px.
 #[derive(Debug, Clone, Copy)]
-struct Fonts {
-    caption: u32,
-    label: u32,
+pub(crate) struct Fonts {
+    pub(crate) caption: u32,
+    pub(crate) label: u32,
 }
 
 /// Displacement arrows per side of the longer floe edge.
-const ARROWS_PER_SIDE: usize = 16;
+pub(crate) const ARROWS_PER_SIDE: usize = 16;
 
 /// Draws one floe (axes in metres, the field rasterised, for the phase field the
 /// displacement arrows) into `area`, under the caption lines `caption` (a phase panel gets
 /// one more line, the arrows' scale). Returns the pixel rows and the right edge of
 /// the plot, in the root's coordinates, so that a colour bar can line up with it.
-fn draw_floe_panel(
+pub(crate) fn draw_floe_panel(
     area: &Area,
     picture: &FloePicture,
     field: Field,
@@ -591,84 +287,12 @@ fn draw_floe_panel(
     }
     let mut lines: Vec<String> = caption.to_vec();
     if field == Field::Phase {
-        let arrows = displacement_arrows(&raster, picture, size);
-        let stroke = BLACK.stroke_width(1);
-        for (base, tip) in &arrows.arrows {
-            chart
-                .draw_series(
-                    arrow_strokes(*base, *tip)
-                        .into_iter()
-                        .map(|p| PathElement::new(p, stroke)),
-                )
-                .map_err(draw_failure)?;
-        }
-        lines.push(arrows.legend());
-        // The thin-ice segments, clipped to the picture.
-        let blue = RGBColor(30, 90, 200).mix(0.8).stroke_width(1);
-        for seg in &picture.segments {
-            if let Some((a, b)) = clip_segment(seg[0], seg[1], origin, size) {
-                chart
-                    .draw_series(std::iter::once(PathElement::new(
-                        vec![(a[0], a[1]), (b[0], b[1])],
-                        blue,
-                    )))
-                    .map_err(draw_failure)?;
-            }
-        }
-        // The loads: red arrows from their points, a tenth of the floe long at most.
-        let red = RGBColor(200, 20, 20).stroke_width(2);
-        let reach = 0.1 * size[0].max(size[1]);
-        for (base, dir) in &picture.loads {
-            let tip = [base[0] + reach * dir[0], base[1] + reach * dir[1]];
-            chart
-                .draw_series(
-                    arrow_strokes(*base, tip)
-                        .into_iter()
-                        .map(|p| PathElement::new(p, red)),
-                )
-                .map_err(draw_failure)?;
-        }
+        lines.push(draw_phase_overlays(
+            &mut chart, &raster, picture, origin, size,
+        )?);
+        draw_fragments(&mut chart, picture)?;
     }
-    // The fragments' outlines, each in its own colour.
-    if field == Field::Phase {
-        const PALETTE: [RGBColor; 6] = [
-            RGBColor(0, 114, 178),
-            RGBColor(0, 158, 115),
-            RGBColor(213, 94, 0),
-            RGBColor(204, 121, 167),
-            RGBColor(230, 159, 0),
-            RGBColor(86, 180, 233),
-        ];
-        for (k, rings) in picture.fragments.iter().enumerate() {
-            let style = PALETTE[k % PALETTE.len()].stroke_width(2);
-            for ring in rings {
-                let mut path: Vec<(f64, f64)> = ring.iter().map(|x| (x[0], x[1])).collect();
-                if let Some(&first) = path.first() {
-                    path.push(first);
-                }
-                chart
-                    .draw_series(std::iter::once(PathElement::new(path, style)))
-                    .map_err(draw_failure)?;
-            }
-        }
-    }
-    // The floe's outline (and holes) in black.
-    let outline = BLACK.mix(0.7).stroke_width(1);
-    for ring in &picture.mesh.topology().boundary_loops {
-        let mut path: Vec<(f64, f64)> = ring
-            .iter()
-            .map(|&k| {
-                let x = picture.mesh.nodes()[k];
-                (x[0], x[1])
-            })
-            .collect();
-        if let Some(&first) = path.first() {
-            path.push(first);
-        }
-        chart
-            .draw_series(std::iter::once(PathElement::new(path, outline)))
-            .map_err(draw_failure)?;
-    }
+    draw_outline(&mut chart, &picture.mesh)?;
     let style = TextStyle::from((FONT_FAMILY, fonts.caption).into_font())
         .pos(Pos::new(HPos::Center, VPos::Top));
     let centre = columns.start - area.get_base_pixel().0 + columns.len() as i32 / 2;
@@ -679,8 +303,112 @@ fn draw_floe_panel(
     Ok((rows, columns.end))
 }
 
+/// The chart of a floe panel: metres on both axes.
+pub(crate) type FloeChart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Draws over a phase panel the displacement arrows, the thin-ice segments (clipped to the
+/// picture of `origin` and `size`, m) and the loads; returns the arrows' legend.
+pub(crate) fn draw_phase_overlays(
+    chart: &mut FloeChart<'_, '_>,
+    raster: &Raster,
+    picture: &FloePicture,
+    origin: [f64; 2],
+    size: [f64; 2],
+) -> Result<String, String> {
+    let arrows = displacement_arrows(raster, picture, size);
+    let stroke = BLACK.stroke_width(1);
+    for (base, tip) in &arrows.arrows {
+        chart
+            .draw_series(
+                arrow_strokes(*base, *tip)
+                    .into_iter()
+                    .map(|p| PathElement::new(p, stroke)),
+            )
+            .map_err(draw_failure)?;
+    }
+    // The thin-ice segments, clipped to the picture.
+    let blue = RGBColor(30, 90, 200).mix(0.8).stroke_width(1);
+    for seg in &picture.segments {
+        if let Some((a, b)) = clip_segment(seg[0], seg[1], origin, size) {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(a[0], a[1]), (b[0], b[1])],
+                    blue,
+                )))
+                .map_err(draw_failure)?;
+        }
+    }
+    // The loads: red arrows from their points, a tenth of the floe long at most.
+    let red = RGBColor(200, 20, 20).stroke_width(2);
+    let reach = 0.1 * size[0].max(size[1]);
+    for (base, dir) in &picture.loads {
+        let tip = [base[0] + reach * dir[0], base[1] + reach * dir[1]];
+        chart
+            .draw_series(
+                arrow_strokes(*base, tip)
+                    .into_iter()
+                    .map(|p| PathElement::new(p, red)),
+            )
+            .map_err(draw_failure)?;
+    }
+    Ok(arrows.legend())
+}
+
+/// Draws the fragments' outlines, each in its own colour.
+pub(crate) fn draw_fragments(
+    chart: &mut FloeChart<'_, '_>,
+    picture: &FloePicture,
+) -> Result<(), String> {
+    const PALETTE: [RGBColor; 6] = [
+        RGBColor(0, 114, 178),
+        RGBColor(0, 158, 115),
+        RGBColor(213, 94, 0),
+        RGBColor(204, 121, 167),
+        RGBColor(230, 159, 0),
+        RGBColor(86, 180, 233),
+    ];
+    for (k, rings) in picture.fragments.iter().enumerate() {
+        let style = PALETTE[k % PALETTE.len()].stroke_width(2);
+        for ring in rings {
+            let mut path: Vec<(f64, f64)> = ring.iter().map(|x| (x[0], x[1])).collect();
+            if let Some(&first) = path.first() {
+                path.push(first);
+            }
+            chart
+                .draw_series(std::iter::once(PathElement::new(path, style)))
+                .map_err(draw_failure)?;
+        }
+    }
+    Ok(())
+}
+
+/// Draws the floe's outline (and holes) in black.
+pub(crate) fn draw_outline(chart: &mut FloeChart<'_, '_>, mesh: &Mesh) -> Result<(), String> {
+    let outline = BLACK.mix(0.7).stroke_width(1);
+    for ring in &mesh.topology().boundary_loops {
+        let mut path: Vec<(f64, f64)> = ring
+            .iter()
+            .map(|&k| {
+                let x = mesh.nodes()[k];
+                (x[0], x[1])
+            })
+            .collect();
+        if let Some(&first) = path.first() {
+            path.push(first);
+        }
+        chart
+            .draw_series(std::iter::once(PathElement::new(path, outline)))
+            .map_err(draw_failure)?;
+    }
+    Ok(())
+}
+
 /// Displacement arrows of a picture and the scale they were drawn at.
-struct Arrows {
+pub(crate) struct Arrows {
     /// Base and tip of each arrow, m.
     arrows: Vec<([f64; 2], [f64; 2])>,
     /// Drawn length per metre of displacement.
@@ -706,7 +434,11 @@ impl Arrows {
 
 /// The displacement at a regular grid of pixel centres, scaled so that the longest arrow
 /// spans 0.9 of the grid spacing: readable whatever the size of u.
-fn displacement_arrows(raster: &Raster, picture: &FloePicture, size: [f64; 2]) -> Arrows {
+pub(crate) fn displacement_arrows(
+    raster: &Raster,
+    picture: &FloePicture,
+    size: [f64; 2],
+) -> Arrows {
     let (nx, ny) = raster.dimensions();
     let longer = size[0].max(size[1]);
     let spacing = longer / ARROWS_PER_SIDE as f64;
@@ -748,7 +480,7 @@ fn displacement_arrows(raster: &Raster, picture: &FloePicture, size: [f64; 2]) -
 }
 
 /// The shaft and the two strokes of the head of an arrow from `base` to `tip`, m.
-fn arrow_strokes(base: [f64; 2], tip: [f64; 2]) -> [Vec<(f64, f64)>; 2] {
+pub(crate) fn arrow_strokes(base: [f64; 2], tip: [f64; 2]) -> [Vec<(f64, f64)>; 2] {
     // The head: two strokes of 0.3 of the arrow's length, turned ±25° from the shaft.
     let back = [0.3 * (base[0] - tip[0]), 0.3 * (base[1] - tip[1])];
     let (c, s) = (25f64.to_radians().cos(), 25f64.to_radians().sin());
@@ -765,7 +497,7 @@ fn arrow_strokes(base: [f64; 2], tip: [f64; 2]) -> [Vec<(f64, f64)>; 2] {
 }
 
 /// A number as "1.2e4".
-fn scientific(x: f64) -> String {
+pub(crate) fn scientific(x: f64) -> String {
     let text = format!("{x:.1e}");
     text.replace(".0e", "e")
 }
@@ -774,7 +506,7 @@ fn scientific(x: f64) -> String {
 /// left edge at column `left` (the root's coordinates), five tick labels to its right and
 /// `label` above it.
 #[allow(clippy::too_many_arguments)]
-fn draw_colour_bar(
+pub(crate) fn draw_colour_bar(
     root: &Area,
     rows: Range<i32>,
     left: i32,
@@ -820,11 +552,12 @@ fn draw_colour_bar(
 }
 
 /// Pixel size of the single-floe pictures.
-const FIGURE_SIZE: (u32, u32) = (800, 700);
-/// Width kept for a colour bar and its labels, px.
-const BAR_PX: u32 = 110;
+pub(crate) const FIGURE_SIZE: (u32, u32) = (800, 700);
 
-fn single_fonts() -> Fonts {
+/// Width kept for a colour bar and its labels, px.
+pub(crate) const BAR_PX: u32 = 110;
+
+pub(crate) fn single_fonts() -> Fonts {
     Fonts {
         caption: 17,
         label: 14,
@@ -889,250 +622,6 @@ pub fn write_phase_png(path: &Path, picture: &FloePicture) -> Result<(), FigureE
             "s",
             single_fonts(),
         )
-    })
-}
-
-/// `ramp.png` for a traction ramp: min s (top) and max |u| (bottom, logarithmic) against
-/// the load L, the critical load marked by a red line; `floe` names the floe in the title
-/// (e.g. its thickness model).
-pub fn write_ramp_png(path: &Path, report: &RunReport, floe: &str) -> Result<(), FigureError> {
-    let points: Vec<(f64, f64, f64)> = report
-        .steps
-        .iter()
-        .filter_map(|s| s.load.map(|l| (l / 1e3, s.min_phase, s.max_displacement)))
-        .collect();
-    render_png(path, FIGURE_SIZE, |root| {
-        let fonts = single_fonts();
-        let title = match report.critical_load {
-            Some(l) => format!(
-                "Traction ramp, {floe}: critical load {} kN/m",
-                significant(l / 1e3)
-            ),
-            None => format!("Traction ramp, {floe}: no complete fracture"),
-        };
-        let (header, body) = root.split_vertically(36);
-        header
-            .draw_text(
-                &title,
-                &TextStyle::from((FONT_FAMILY, fonts.caption).into_font())
-                    .pos(Pos::new(HPos::Center, VPos::Top)),
-                (FIGURE_SIZE.0 as i32 / 2, 10),
-            )
-            .map_err(draw_failure)?;
-        if points.is_empty() {
-            return Ok(());
-        }
-        let (top, bottom) = body.split_vertically(body.dim_in_pixel().1 / 2);
-        let loads = padded_range(points.iter().map(|p| p.0), RAMP_PADDING);
-        let critical = report.critical_load.map(|l| l / 1e3);
-        let phase = padded_range(points.iter().map(|p| p.1).chain([0.0, 1.0]), RAMP_PADDING);
-        draw_ramp_panel(
-            &top,
-            &loads,
-            critical,
-            RampPanel {
-                y: phase.clone(),
-                y_ends: (phase.start, phase.end),
-                y_desc: "min s",
-                y_ticks: significant,
-                points: points
-                    .iter()
-                    .map(|p| {
-                        (
-                            p.0.clamp(loads.start, loads.end),
-                            p.1.clamp(phase.start, phase.end),
-                        )
-                    })
-                    .collect(),
-                legend: false,
-            },
-        )?;
-        let (u_lo, u_hi) = plot::log_range(points.iter().map(|p| p.2));
-        draw_ramp_panel(
-            &bottom,
-            &loads,
-            critical,
-            RampPanel {
-                y: (u_lo..u_hi).log_scale(),
-                y_ends: (u_lo, u_hi),
-                y_desc: "max |u| (m)",
-                y_ticks: scientific,
-                points: points
-                    .iter()
-                    .map(|p| (p.0.clamp(loads.start, loads.end), p.2.clamp(u_lo, u_hi)))
-                    .collect(),
-                legend: true,
-            },
-        )
-    })
-}
-
-/// The load axis of `ramp.png`: 5 % beyond the loads, or of max(|L|, 1 kN/m) around a
-/// single one.
-const RAMP_PADDING: Padding = Padding {
-    fraction: 0.05,
-    lone: 0.05,
-    floor: 1.0,
-};
-
-/// One panel of `ramp.png`: a quantity of each load step against the load L.
-struct RampPanel<'a, Y> {
-    /// The y axis (a range, or a logarithmic one).
-    y: Y,
-    /// The ends of the y axis, between which the critical load's line runs.
-    y_ends: (f64, f64),
-    y_desc: &'a str,
-    y_ticks: fn(f64) -> String,
-    /// (L in kN/m, the quantity), one per load step.
-    points: Vec<(f64, f64)>,
-    /// Whether the critical load's line is named in a legend.
-    legend: bool,
-}
-
-/// Draws `panel` into `area` over the load axis `loads` (kN/m), with the critical load
-/// (kN/m) as a red vertical line.
-fn draw_ramp_panel<Y>(
-    area: &Area,
-    loads: &Range<f64>,
-    critical: Option<f64>,
-    panel: RampPanel<Y>,
-) -> Result<(), String>
-where
-    Y: AsRangedCoord<Value = f64>,
-    Y::CoordDescType: ValueFormatter<f64>,
-{
-    let fonts = single_fonts();
-    let (y_lo, y_hi) = panel.y_ends;
-    let mut chart = ChartBuilder::on(area)
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(loads.clone(), panel.y)
-        .map_err(draw_failure)?;
-    chart
-        .configure_mesh()
-        .x_desc("load L (kN/m)")
-        .y_desc(panel.y_desc)
-        .x_label_formatter(&|v| significant(*v))
-        .y_label_formatter(&|v| (panel.y_ticks)(*v))
-        .label_style((FONT_FAMILY, fonts.label))
-        .axis_desc_style((FONT_FAMILY, fonts.label))
-        .draw()
-        .map_err(draw_failure)?;
-    chart
-        .draw_series(LineSeries::new(
-            panel.points.iter().copied(),
-            BLUE.stroke_width(2),
-        ))
-        .map_err(draw_failure)?;
-    chart
-        .draw_series(
-            panel
-                .points
-                .iter()
-                .map(|&p| Circle::new(p, 3, BLUE.filled())),
-        )
-        .map_err(draw_failure)?;
-    let Some(l) = critical else {
-        return Ok(());
-    };
-    let line = chart
-        .draw_series(std::iter::once(PathElement::new(
-            vec![(l, y_lo), (l, y_hi)],
-            RED.stroke_width(2),
-        )))
-        .map_err(draw_failure)?;
-    if panel.legend {
-        line.label(format!("critical load {} kN/m", significant(l)))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font((FONT_FAMILY, fonts.label))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(draw_failure)?;
-    }
-    Ok(())
-}
-
-/// One column of a gallery: its heading (e.g. "seed 3") and the floe.
-#[derive(Debug, Clone, Copy)]
-pub struct GalleryColumn<'a> {
-    pub heading: &'a str,
-    pub picture: &'a FloePicture,
-}
-
-/// `gallery.png`, the layout of the paper's figures 3 and 4: one column per floe, the
-/// thickness on top and the phase field with displacement arrows below, each row with its
-/// colour bar; `title` heads the figure; each panel is `panel_px` pixels square.
-pub fn write_gallery_png(
-    path: &Path,
-    title: &str,
-    columns: &[GalleryColumn],
-    panel_px: u32,
-) -> Result<(), FigureError> {
-    let header_px = 44;
-    let width = panel_px * columns.len().max(1) as u32 + BAR_PX;
-    let height = header_px + 2 * panel_px;
-    let fonts = Fonts {
-        caption: (panel_px / 26).clamp(11, 17),
-        label: (panel_px / 32).clamp(10, 14),
-    };
-    render_png(path, (width, height), |root| {
-        root.draw_text(
-            title,
-            &TextStyle::from((FONT_FAMILY, fonts.caption + 3).into_font())
-                .pos(Pos::new(HPos::Center, VPos::Top)),
-            (width as i32 / 2, 12),
-        )
-        .map_err(draw_failure)?;
-        let mut bar_rows = [None, None];
-        for (c, column) in columns.iter().enumerate() {
-            let x0 = (c as u32 * panel_px) as i32;
-            for (r, field) in [Field::Thickness, Field::Phase].into_iter().enumerate() {
-                let y0 = header_px as i32 + r as i32 * panel_px as i32;
-                let panel = root.clone().shrink((x0, y0), (panel_px, panel_px));
-                // Both rows get two caption lines (the phase row's second is the arrow
-                // scale), so that their plots have the same size.
-                let caption = match field {
-                    Field::Thickness => vec![
-                        format!("{}: thickness h", column.heading),
-                        format!(
-                            "mean {} m, min {} m",
-                            significant(column.picture.mean_thickness),
-                            significant(column.picture.min_thickness)
-                        ),
-                    ],
-                    Field::Phase => {
-                        vec![format!("{}: {}", column.heading, column.picture.outcome)]
-                    }
-                };
-                let (rows, _) = draw_floe_panel(&panel, column.picture, field, &caption, fonts)?;
-                bar_rows[r] = Some(rows);
-            }
-        }
-        let left = (columns.len() as u32 * panel_px) as i32 + 10;
-        let intact = columns
-            .first()
-            .map(|c| c.picture.intact_thickness)
-            .unwrap_or(1.0);
-        if let Some(rows) = bar_rows[0].clone() {
-            draw_colour_bar(
-                root,
-                rows,
-                left,
-                (0.0, intact),
-                |h| thickness_colour(h, intact),
-                "h (m)",
-                fonts,
-            )?;
-        }
-        if let Some(rows) = bar_rows[1].clone() {
-            draw_colour_bar(root, rows, left, (0.0, 1.0), phase_colour, "s", fonts)?;
-        }
-        Ok(())
     })
 }
 

@@ -4,6 +4,10 @@
 //! [`crate::io::output::write_atomic`]).
 
 pub mod figures;
+pub mod gallery;
+pub mod ramp;
+pub mod raster;
+pub mod words;
 
 use plotters::coord::Shift;
 use plotters::prelude::{BitMapBackend, DrawingArea, IntoDrawingArea, WHITE};
