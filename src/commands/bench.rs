@@ -155,38 +155,7 @@ fn print_ratios(what: &str, r: &CaseBench, other: &CaseBench) {
 pub fn run(args: BenchArgs) -> Result<(), Failure> {
     let base = config_with(&args.overrides)?;
     let plain = config_with(&plain_overrides(&args.overrides))?;
-    let mut sizes = Vec::new();
-    for m in args.mesh.iter().filter(|m| !m.trim().is_empty()) {
-        match m.trim().parse::<usize>() {
-            Ok(n) if n > 0 => {
-                let nodes = (n as u64 + 1).saturating_mul(n as u64 + 1);
-                super::check_memory(Some(nodes), 1, &format!("bench --mesh {n}"))?;
-                sizes.push(n)
-            }
-            _ => {
-                return Err(Failure::Input(format!(
-                    "--mesh: `{m}` is not a mesh size (a whole number of at least 1)"
-                )));
-            }
-        }
-    }
-    if args.iterations == 0 {
-        return Err(Failure::Input(
-            "--iterations must be at least 1".to_string(),
-        ));
-    }
-    let mut cases = Vec::new();
-    for name in &args.cases {
-        if name == "all" {
-            cases.extend(Case::ALL);
-        } else {
-            cases.push(Case::from_name(name).ok_or_else(|| {
-                Failure::Input(format!(
-                    "--case {name}: unknown case (expected uniform-ramp, line-ramp, dfn-tension, ensemble-20, dfn-ramps or all)"
-                ))
-            })?);
-        }
-    }
+    let (sizes, cases) = parse_sizes_and_cases(&args)?;
     let mut meshes = Vec::new();
     let mut plain_meshes = Vec::new();
     if !sizes.is_empty() {
@@ -276,4 +245,41 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         write_atomic(path, text.as_bytes()).map_err(|e| Failure::Input(e.to_string()))?;
     }
     Ok(())
+}
+
+/// The mesh sizes (each admitted by the memory check) and the cases `args` asks for.
+fn parse_sizes_and_cases(args: &BenchArgs) -> Result<(Vec<usize>, Vec<Case>), Failure> {
+    let mut sizes = Vec::new();
+    for m in args.mesh.iter().filter(|m| !m.trim().is_empty()) {
+        match m.trim().parse::<usize>() {
+            Ok(n) if n > 0 => {
+                let nodes = (n as u64 + 1).saturating_mul(n as u64 + 1);
+                super::check_memory(Some(nodes), 1, &format!("bench --mesh {n}"))?;
+                sizes.push(n)
+            }
+            _ => {
+                return Err(Failure::Input(format!(
+                    "--mesh: `{m}` is not a mesh size (a whole number of at least 1)"
+                )));
+            }
+        }
+    }
+    if args.iterations == 0 {
+        return Err(Failure::Input(
+            "--iterations must be at least 1".to_string(),
+        ));
+    }
+    let mut cases = Vec::new();
+    for name in &args.cases {
+        if name == "all" {
+            cases.extend(Case::ALL);
+        } else {
+            cases.push(Case::from_name(name).ok_or_else(|| {
+                Failure::Input(format!(
+                    "--case {name}: unknown case (expected uniform-ramp, line-ramp, dfn-tension, ensemble-20, dfn-ramps or all)"
+                ))
+            })?);
+        }
+    }
+    Ok((sizes, cases))
 }

@@ -74,20 +74,7 @@ pub fn run(args: EnsembleArgs) -> Result<(), Failure> {
     let jobs = jobs_or_cores(args.jobs);
     let nodes = floecrack::study::resources::estimated_nodes(&ensemble.config);
     super::check_memory(nodes, jobs, "ensemble")?;
-    let display = if args.quiet {
-        Display::Quiet
-    } else if std::io::stderr().is_terminal() {
-        let bar = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr());
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{bar:30} {pos}/{len} floes, {msg}, {elapsed} elapsed, about {eta} left",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        Display::Bar(bar)
-    } else {
-        Display::Lines
-    };
+    let display = Display::for_stderr(args.quiet);
     let warnings: Mutex<BTreeMap<String, usize>> = Mutex::new(BTreeMap::new());
     let on_progress = |p: Progress| match p {
         Progress::Started {
@@ -156,7 +143,40 @@ pub fn run(args: EnsembleArgs) -> Result<(), Failure> {
     if let Display::Bar(bar) = &display {
         bar.finish_and_clear();
     }
-    let warnings = warnings.into_inner().unwrap_or_default();
+    print_outcome(
+        &outcome,
+        warnings.into_inner().unwrap_or_default(),
+        &args.out,
+    )
+}
+
+impl Display {
+    /// A bar on a terminal, one line per floe otherwise, nothing when `quiet`.
+    fn for_stderr(quiet: bool) -> Display {
+        if quiet {
+            Display::Quiet
+        } else if std::io::stderr().is_terminal() {
+            let bar = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr());
+            bar.set_style(
+                ProgressStyle::with_template(
+                    "{bar:30} {pos}/{len} floes, {msg}, {elapsed} elapsed, about {eta} left",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            Display::Bar(bar)
+        } else {
+            Display::Lines
+        }
+    }
+}
+
+/// Prints the warnings of the floes (the five most common kinds), the ensemble's outcome in
+/// one line, and fails naming the samples that failed.
+fn print_outcome(
+    outcome: &ensemble::Outcome,
+    warnings: BTreeMap<String, usize>,
+    out: &std::path::Path,
+) -> Result<(), Failure> {
     for (text, count) in warnings.iter().take(5) {
         eprintln!("warning ({count} floes): {text}");
     }
@@ -164,7 +184,7 @@ pub fn run(args: EnsembleArgs) -> Result<(), Failure> {
         eprintln!(
             "warning: {} more kinds of warnings; each floe's are in {}/floes/<sample>.json",
             warnings.len() - 5,
-            args.out.display()
+            out.display()
         );
     }
     let mut loads: Vec<f64> = outcome
@@ -192,7 +212,7 @@ pub fn run(args: EnsembleArgs) -> Result<(), Failure> {
         outcome.skipped,
         outcome.fractured,
         distribution,
-        args.out.join("results.csv").display()
+        out.join("results.csv").display()
     );
     if !outcome.failures.is_empty() {
         let samples: Vec<String> = outcome.failures.iter().map(|f| f.0.to_string()).collect();

@@ -617,6 +617,46 @@ pub struct SettleOutcome {
     pub separated: bool,
 }
 
+/// `problem` under displacement control: each of its `loaded` dofs held at its value in
+/// `reference` times the load factor (a free floe's pins held where they are).
+fn displacement_controlled(
+    problem: &Problem,
+    loaded: &[usize],
+    reference: &crate::problem::State,
+) -> Problem {
+    let mut controlled = problem.clone();
+    controlled.support = crate::problem::Support::Held;
+    for &dof in loaded {
+        let component = if dof % 2 == 0 {
+            crate::problem::Component::X
+        } else {
+            crate::problem::Component::Y
+        };
+        controlled = controlled.dirichlet(
+            crate::problem::Dirichlet::nodes(vec![dof / 2], component, reference.u[dof]).scaled(),
+        );
+    }
+    // A free floe was held by its pins; under displacement control the loaded dofs hold it,
+    // but the pins keep the rigid motions out when the loads are all parallel.
+    if problem.support == crate::problem::Support::Free {
+        for dof in problem.rigid_pins() {
+            if !loaded.contains(&dof) {
+                let component = if dof % 2 == 0 {
+                    crate::problem::Component::X
+                } else {
+                    crate::problem::Component::Y
+                };
+                controlled = controlled.dirichlet(crate::problem::Dirichlet::nodes(
+                    vec![dof / 2],
+                    component,
+                    reference.u[dof],
+                ));
+            }
+        }
+    }
+    controlled
+}
+
 /// The crack a load-controlled floe actually forms (docs/model.md, Settled cracks): from `held`
 /// (the last load factor that held and its snapshot, committed irreversibility data
 /// included; `None` when the first load broke the floe, and then the intact elastic state
@@ -655,36 +695,7 @@ pub fn settle(
             (elastic.state().clone(), 0.05)
         }
     };
-    let mut controlled = problem.clone();
-    controlled.support = crate::problem::Support::Held;
-    for &dof in &loaded {
-        let component = if dof % 2 == 0 {
-            crate::problem::Component::X
-        } else {
-            crate::problem::Component::Y
-        };
-        controlled = controlled.dirichlet(
-            crate::problem::Dirichlet::nodes(vec![dof / 2], component, reference.u[dof]).scaled(),
-        );
-    }
-    // A free floe was held by its pins; under displacement control the loaded dofs hold it,
-    // but the pins keep the rigid motions out when the loads are all parallel.
-    if problem.support == crate::problem::Support::Free {
-        for dof in problem.rigid_pins() {
-            if !loaded.contains(&dof) {
-                let component = if dof % 2 == 0 {
-                    crate::problem::Component::X
-                } else {
-                    crate::problem::Component::Y
-                };
-                controlled = controlled.dirichlet(crate::problem::Dirichlet::nodes(
-                    vec![dof / 2],
-                    component,
-                    reference.u[dof],
-                ));
-            }
-        }
-    }
+    let controlled = displacement_controlled(problem, &loaded, &reference);
     let mut solver = Staggered::new(controlled, solver_options)?;
     solver.set_cancel(cancel.cloned());
     // The intact floe's force at the reference displacement (s = 1, the fresh state).

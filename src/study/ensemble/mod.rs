@@ -415,6 +415,51 @@ pub struct Outcome {
 /// so that they can be looked at during a long run without rewriting megabytes per floe.
 const TABLE_REFRESH: Duration = Duration::from_secs(2);
 
+/// What the workers of [`run`] share: the results so far and what went wrong.
+struct Shared {
+    results: std::collections::BTreeMap<u64, FloeResult>,
+    fractured: usize,
+    failures: Vec<(u64, String)>,
+    io_error: Option<EnsembleError>,
+    last_tables: Instant,
+    computed: usize,
+}
+
+impl Shared {
+    /// Takes the recorded `result` of a floe, reports it and, every [`TABLE_REFRESH`],
+    /// rewrites the tables.
+    fn finished(
+        &mut self,
+        result: FloeResult,
+        members: usize,
+        store: &EnsembleDir,
+        variant: Option<Variant>,
+        on_progress: &(dyn Fn(Progress) + Sync),
+    ) {
+        let sample = result.sample;
+        self.computed += 1;
+        if result.fractured {
+            self.fractured += 1;
+        }
+        self.results.insert(sample, result);
+        let (done, fractured) = (self.results.len(), self.fractured);
+        if let Some(r) = self.results.get(&sample) {
+            on_progress(Progress::Finished {
+                result: r,
+                done,
+                fractured,
+                members,
+            });
+        }
+        if self.last_tables.elapsed() >= TABLE_REFRESH {
+            if let Err(e) = store.write_tables(&self.results, variant) {
+                self.io_error.get_or_insert(e);
+            }
+            self.last_tables = Instant::now();
+        }
+    }
+}
+
 /// Runs the members of `ensemble` not yet recorded in `dir`, `jobs` floes at a time, each
 /// floe single-threaded, in ascending sample order. Every finished floe is recorded at once
 /// (atomically, see [`store`]); `results.csv` and `segments.csv` are rebuilt from the records.
@@ -448,14 +493,6 @@ pub fn run(
     });
     store.write_tables(&recorded, ensemble.variant)?;
 
-    struct Shared {
-        results: std::collections::BTreeMap<u64, FloeResult>,
-        fractured: usize,
-        failures: Vec<(u64, String)>,
-        io_error: Option<EnsembleError>,
-        last_tables: Instant,
-        computed: usize,
-    }
     let shared = Mutex::new(Shared {
         results: recorded,
         fractured: already_fractured,
@@ -488,26 +525,7 @@ pub fn run(
             let Ok(mut s) = shared.lock() else { break };
             match outcome {
                 Ok(result) => {
-                    s.computed += 1;
-                    if result.fractured {
-                        s.fractured += 1;
-                    }
-                    s.results.insert(sample, result);
-                    let (done, fractured) = (s.results.len(), s.fractured);
-                    if let Some(r) = s.results.get(&sample) {
-                        on_progress(Progress::Finished {
-                            result: r,
-                            done,
-                            fractured,
-                            members: members.len(),
-                        });
-                    }
-                    if s.last_tables.elapsed() >= TABLE_REFRESH {
-                        if let Err(e) = store.write_tables(&s.results, ensemble.variant) {
-                            s.io_error.get_or_insert(e);
-                        }
-                        s.last_tables = Instant::now();
-                    }
+                    s.finished(result, members.len(), &store, ensemble.variant, on_progress)
                 }
                 Err(e @ (EnsembleError::Solver { .. } | EnsembleError::Config(_))) => {
                     let message = e.to_string();
