@@ -2,15 +2,17 @@
 //! Stadler, "Phase-field Models of Floe Fracture in Sea Ice"). The model and every convention
 //! (units, signs, the paper's ambiguities settled) are those of `docs/model.md`.
 //!
-//! The numerics take data, not the configuration. The data flow is one way:
+//! The modules are levels, lowest first, and each uses only its own level and those below
+//! (`tests/layering.rs` checks it). The numerics take data, not the configuration:
 //! [`geometry`] (floe outlines, validated polygons with holes) → [`mesh`] (a validated
-//! triangulation with named boundary patches) and [`thickness`] and [`material`] → a
-//! [`problem::Problem`] (Dirichlet conditions and loads as data) → the [`solver`] (the two
-//! half-steps over [`fem`]'s kernels and dof maps, and the staggered loop)
-//! → [`post`] (energies, forces on any patch, Ψ and stress per element) → [`protocols`]
-//! (displacement loading, the traction ramp and its bisection). Above them, [`experiment`]
-//! turns a [`config::Config`] (the TOML file) into the paper's problem, and the output,
-//! picture, ensemble and report modules serve the command line.
+//! triangulation with named boundary patches) → [`physics`] (material, thickness) → a
+//! [`problem::Problem`] (Dirichlet conditions and loads as data) → [`linalg`] and [`fem`]
+//! (SPD systems, element kernels and dof maps) → [`post`] (energies, forces on any patch, Ψ
+//! and stress per element, fragments) → the [`solver`] (the two half-steps and the staggered
+//! loop) → [`protocols`] (displacement loading, the traction ramp, the settled crack, and
+//! [`protocols::run`]). Above them, [`io`] reads the configuration once and writes results,
+//! [`plot`] draws, and [`study`] turns a [`io::config::Config`] into an
+//! [`study::experiment::Experiment`] and runs floes, galleries, ensembles and splits.
 //!
 //! # Example: the paper's uniform floe, built in code
 //!

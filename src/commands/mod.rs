@@ -1,4 +1,7 @@
 //! The subcommands of the `floecrack` binary, one file each.
+//!
+//! Each parses its arguments, calls [`floecrack::study`], prints, and maps errors to the exit
+//! status (docs/reference/exit-statuses.md).
 
 pub mod bench;
 pub mod ensemble;

@@ -5,6 +5,9 @@
 //! reaction ∫Ψ s w are cubic on each triangle. Both are written through the h-weighted mass
 //! matrix M^h_ij = ∫ h N_i N_j, integrated once per run with a degree-4 rule, so that
 //! ∫(s²+η)h = sᵀM^h s + η∫h exactly for nodal h (docs/model.md, Discretisation).
+//!
+//! Entry point: [`Discretisation`] (the elements of a problem, with [`kernels`] for the
+//! element matrices and [`dofs`] for numbering, scatter and the caches an ensemble shares).
 
 pub mod dofs;
 pub mod kernels;

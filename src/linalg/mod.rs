@@ -2,6 +2,9 @@
 //! fill-reducing ordering and the symbolic Cholesky factor are built once; every solve
 //! refills the values in place and refactorises into buffers owned here, so the staggered
 //! loop allocates nothing.
+//!
+//! Entry point: [`SpdSystem`] (a pattern, its ordering and symbolic factor; then
+//! `refactor` and `solve` as the values change).
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;

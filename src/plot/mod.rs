@@ -2,6 +2,10 @@
 //! colour maps used across floecrack's PNG figures, axis ranges, and the in-memory PNG
 //! rendering every figure goes through (the bytes are then written atomically by
 //! [`crate::io::output::write_atomic`]).
+//!
+//! Drawing only, from data: [`figures`] (the floe pictures; entry point
+//! [`figures::FloePicture::new`]), [`ramp`], [`gallery`], with [`raster`] and [`words`]
+//! beneath them.
 
 pub mod figures;
 pub mod gallery;

@@ -2,6 +2,9 @@
 //! pictures and the tests: the energies (docs/model.md, eq. 3), forces on any set of nodes in any
 //! direction, and Ψ and the degraded stress per element; [`fragments`] finds the pieces a
 //! broken floe has split into.
+//!
+//! Entry points: [`elastic_energy`], [`elastic_force`] and [`element_fields`] on a state;
+//! [`fragments::fragments`] for the pieces.
 
 pub mod fragments;
 

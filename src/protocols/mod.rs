@@ -4,6 +4,10 @@
 //! [`crate::problem::Problem`] whose loads are the unit load case (the protocol scales them
 //! by the load factor), and the weights of the force they report as the step's `reaction`
 //! ([`crate::post::elastic_force`]). Nothing here knows the configuration.
+//!
+//! Entry point: [`run`], which carries out a [`Protocol`] (what a study chose, as data) into
+//! a [`RunReport`] ([`report`]); [`traction_ramp`], [`displacement_loading`] and [`settle`]
+//! are its parts, usable alone.
 
 pub mod report;
 mod run;

@@ -2,7 +2,8 @@
 //! place a [`crate::io::config::Config`] becomes a [`crate::problem::Problem`], and
 //! [`record`], which runs it and writes every output), the gallery of random floes
 //! ([`gallery`]), ensembles and sweeps ([`ensemble`]), their report and statistics
-//! ([`report`], [`stats`]) and the benchmarks ([`bench`]).
+//! ([`report`], [`stats`]), the benchmarks ([`mod@bench`]), a DEM's floe and contacts as a
+//! split ([`split`]) and the memory admission check of every command ([`resources`]).
 //!
 //! Entry points: [`experiment::Floe`] and [`record::run_recorded`] for one floe,
 //! [`ensemble::Ensemble`] for many.

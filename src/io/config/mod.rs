@@ -5,6 +5,11 @@
 //! Every field has a default, so an empty file (or no file) is the paper's setup. After
 //! [`Config::resolve`] every optional field holds the value the run will use, so writing the
 //! resolved configuration back out reproduces the run exactly.
+//!
+//! Entry point: [`Config::load`] (a file and `--set`s) or [`Config::from_source_over`] (a
+//! command's preset under them). The tables are in [`schema`]; `--set` and the words of
+//! errors in `overrides`; reading the files a configuration names in `files`; the checks and
+//! warnings in `validate`.
 
 pub use crate::mesh::Diagonal;
 pub use crate::physics::material::{
@@ -22,7 +27,7 @@ use std::path::Path;
 
 mod files;
 mod overrides;
-mod schema;
+pub mod schema;
 mod validate;
 
 pub(crate) use files::user_ring;
