@@ -105,6 +105,7 @@ fn free_gradient(y: &[f64], g: &[f64], lo: &[f64], hi: &[f64], phi: &mut [f64]) 
 }
 
 /// Minimises ½xᵀAx − bᵀx over `lower` ≤ x ≤ `upper` (per entry; ±∞ allowed, lower ≤ upper)
+/// Minimises ½xᵀAx − bᵀx over `lower` ≤ x ≤ `upper` (per entry; ±∞ allowed, lower ≤ upper)
 /// from the start in `x` (projected onto the box first), A the current values of `system`
 /// (symmetric, positive diagonal). Stops when the Jacobi-scaled projected gradient, the
 /// correction D⁻¹g^P a Jacobi step would predict, is at most `tolerance` at every entry, or
@@ -121,8 +122,7 @@ pub fn solve_box_qp(
     max_iterations: usize,
     work: &mut BoxWorkspace,
 ) -> BoxOutcome {
-    let n = x.len();
-    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let alpha_bar = scale_programme(system, b, lower, upper, x, work);
     let BoxWorkspace {
         scale,
         y,
@@ -134,6 +134,82 @@ pub fn solve_box_qp(
         hi,
         rhs,
         tmp,
+    } = work;
+    let programme = Scaled {
+        system,
+        scale,
+        lo,
+        hi,
+        rhs,
+        alpha_bar,
+    };
+    let mut it = Iterate {
+        y,
+        g,
+        p,
+        ap,
+        phi,
+        tmp,
+    };
+    programme.restart(&mut it);
+    let mut iterations = 0;
+    let mut converged = false;
+    let mut fresh = true;
+    loop {
+        let (beta2, reduced, largest) = programme.gradient_parts(&it);
+        if largest <= tolerance {
+            if fresh {
+                converged = true;
+                break;
+            }
+            // Confirm against the gradient recomputed from y, free of update drift.
+            programme.restart(&mut it);
+            fresh = true;
+            continue;
+        }
+        if iterations >= max_iterations || !largest.is_finite() {
+            break;
+        }
+        iterations += 1;
+        fresh = false;
+        if beta2 <= PROPORTIONING * PROPORTIONING * reduced {
+            match programme.conjugate_gradient_step(&mut it) {
+                Step::Conjugate => {}
+                Step::Expanded => fresh = true,
+                Step::Unbounded => break,
+            }
+        } else {
+            programme.proportioning_step(&mut it, beta2);
+        }
+    }
+    let active = programme.unscale(it.y, lower, upper, x);
+    BoxOutcome {
+        iterations,
+        converged,
+        active,
+    }
+}
+
+/// Sets up the Jacobi-scaled programme in `work`: S = D^{-1/2} in `scale`, the box
+/// lo ≤ y ≤ hi of y = S⁻¹x, the start y (the start `x` scaled and projected onto the box)
+/// and the right-hand side S b; returns MPRGP's step length ᾱ.
+fn scale_programme(
+    system: &SpdSystem,
+    b: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    x: &[f64],
+    work: &mut BoxWorkspace,
+) -> f64 {
+    let n = x.len();
+    let BoxWorkspace {
+        scale,
+        y,
+        lo,
+        hi,
+        rhs,
+        tmp,
+        ..
     } = work;
     system.diagonal(scale);
     for s in scale.iter_mut() {
@@ -148,23 +224,75 @@ pub fn solve_box_qp(
     // ᾱ = 1/λ̄ with λ̄ = max_i (S|A|S·1)_i ≥ ‖SAS‖ (Gershgorin): within MPRGP's (0, 2/‖A‖].
     system.multiply_abs(scale, tmp);
     let bound = (0..n).fold(0.0f64, |m, i| m.max(scale[i] * tmp[i]));
-    let alpha_bar = if bound > 0.0 { 1.0 / bound } else { 1.0 };
-    let gradient = |y: &[f64], g: &mut [f64], tmp: &mut [f64]| {
-        scaled_multiply(system, scale, y, tmp, g);
-        for (gi, ri) in g.iter_mut().zip(rhs.iter()) {
+    if bound > 0.0 { 1.0 / bound } else { 1.0 }
+}
+
+/// aᵀb.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>()
+}
+
+/// The Jacobi-scaled programme, fixed while MPRGP runs: S = diag(`scale`) = D^{-1/2}, the box
+/// `lo` ≤ y ≤ `hi` of y = S⁻¹x, the right-hand side `rhs` = S b, and the step length ᾱ of
+/// the projected gradient steps.
+struct Scaled<'a> {
+    system: &'a SpdSystem,
+    scale: &'a [f64],
+    lo: &'a [f64],
+    hi: &'a [f64],
+    rhs: &'a [f64],
+    alpha_bar: f64,
+}
+
+/// What MPRGP updates: the iterate y, the gradient g at y, the search direction p, A p (of
+/// the scaled system), the free gradient φ, and a work vector.
+struct Iterate<'a> {
+    y: &'a mut [f64],
+    g: &'a mut [f64],
+    p: &'a mut [f64],
+    ap: &'a mut [f64],
+    phi: &'a mut [f64],
+    tmp: &'a mut [f64],
+}
+
+/// What a conjugate-gradient step did.
+enum Step {
+    /// A full CG step, inside the box.
+    Conjugate,
+    /// An expansion step: to the boundary of the box, then a projected gradient step; the
+    /// gradient is recomputed from y.
+    Expanded,
+    /// A direction of zero curvature and no bound along it: the programme has no minimiser.
+    Unbounded,
+}
+
+impl Scaled<'_> {
+    /// g = S A S y − S b, using `tmp`.
+    fn gradient(&self, y: &[f64], g: &mut [f64], tmp: &mut [f64]) {
+        scaled_multiply(self.system, self.scale, y, tmp, g);
+        for (gi, ri) in g.iter_mut().zip(self.rhs.iter()) {
             *gi -= ri;
         }
-    };
-    gradient(y, g, tmp);
-    free_gradient(y, g, lo, hi, phi);
-    p.copy_from_slice(phi);
-    let mut iterations = 0;
-    let mut converged = false;
-    let mut fresh = true;
-    loop {
+    }
+
+    /// The gradient recomputed from y, its free part φ, and p = φ.
+    fn restart(&self, it: &mut Iterate) {
+        let Iterate {
+            y, g, p, phi, tmp, ..
+        } = it;
+        self.gradient(y, g, tmp);
+        free_gradient(y, g, self.lo, self.hi, phi);
+        p.copy_from_slice(phi);
+    }
+
+    /// ‖β‖² of the chopped gradient, φ̃ᵀφ of the free gradient, and the largest entry of the
+    /// Jacobi-scaled projected gradient.
+    fn gradient_parts(&self, it: &Iterate) -> (f64, f64, f64) {
+        let (y, g) = (&*it.y, &*it.g);
+        let (lo, hi, scale, alpha_bar) = (self.lo, self.hi, self.scale, self.alpha_bar);
         // The chopped and free gradients, and the Jacobi-scaled projected gradient.
         let (mut beta2, mut reduced, mut largest) = (0.0, 0.0, 0.0f64);
-        for i in 0..n {
+        for i in 0..y.len() {
             let gi = g[i];
             let (phi_i, beta_i) = if y[i] > lo[i] && y[i] < hi[i] {
                 (gi, 0.0)
@@ -183,96 +311,103 @@ pub fn solve_box_qp(
             reduced += tilde * phi_i;
             largest = largest.max((scale[i] * (phi_i + beta_i)).abs());
         }
-        if largest <= tolerance {
-            if fresh {
-                converged = true;
-                break;
+        (beta2, reduced, largest)
+    }
+
+    /// A CG step along p, or, when it would leave the box, an expansion step.
+    fn conjugate_gradient_step(&self, it: &mut Iterate) -> Step {
+        let (lo, hi) = (self.lo, self.hi);
+        let Iterate {
+            y,
+            g,
+            p,
+            ap,
+            phi,
+            tmp,
+        } = it;
+        let n = y.len();
+        scaled_multiply(self.system, self.scale, p, tmp, ap);
+        let pap = dot(p, ap);
+        let gp = dot(g, p);
+        let alpha_cg = if pap > 0.0 { gp / pap } else { f64::INFINITY };
+        let alpha_f = feasible_step(y, p, lo, hi);
+        if alpha_cg <= alpha_f {
+            for i in 0..n {
+                y[i] -= alpha_cg * p[i];
+                g[i] -= alpha_cg * ap[i];
             }
-            // Confirm against the gradient recomputed from y, free of update drift.
-            gradient(y, g, tmp);
             free_gradient(y, g, lo, hi, phi);
-            p.copy_from_slice(phi);
-            fresh = true;
-            continue;
+            let gamma = dot(phi, ap) / pap;
+            for i in 0..n {
+                p[i] = phi[i] - gamma * p[i];
+            }
+            return Step::Conjugate;
         }
-        if iterations >= max_iterations || !largest.is_finite() {
-            break;
+        if !alpha_f.is_finite() {
+            return Step::Unbounded;
         }
-        iterations += 1;
-        fresh = false;
-        if beta2 <= PROPORTIONING * PROPORTIONING * reduced {
-            scaled_multiply(system, scale, p, tmp, ap);
-            let pap = dot(p, ap);
-            let gp = dot(g, p);
-            let alpha_cg = if pap > 0.0 { gp / pap } else { f64::INFINITY };
-            let alpha_f = feasible_step(y, p, lo, hi);
-            if alpha_cg <= alpha_f {
-                for i in 0..n {
-                    y[i] -= alpha_cg * p[i];
-                    g[i] -= alpha_cg * ap[i];
-                }
-                free_gradient(y, g, lo, hi, phi);
-                let gamma = dot(phi, ap) / pap;
-                for i in 0..n {
-                    p[i] = phi[i] - gamma * p[i];
-                }
+        // Expansion: to the boundary of the box, then a projected gradient step.
+        for i in 0..n {
+            y[i] = (y[i] - alpha_f * p[i]).clamp(lo[i], hi[i]);
+            g[i] -= alpha_f * ap[i];
+        }
+        free_gradient(y, g, lo, hi, phi);
+        for i in 0..n {
+            y[i] = (y[i] - self.alpha_bar * phi[i]).clamp(lo[i], hi[i]);
+        }
+        self.restart(it);
+        Step::Expanded
+    }
+
+    /// Proportioning: a step along the chopped gradient (‖β‖² = `beta2`), which frees
+    /// unknowns at a bound.
+    fn proportioning_step(&self, it: &mut Iterate, beta2: f64) {
+        let (lo, hi) = (self.lo, self.hi);
+        let Iterate {
+            y,
+            g,
+            p,
+            ap,
+            phi,
+            tmp,
+        } = it;
+        let n = y.len();
+        for i in 0..n {
+            phi[i] = if y[i] > lo[i] && y[i] < hi[i] {
+                0.0
+            } else if y[i] <= lo[i] {
+                g[i].min(0.0)
             } else {
-                if !alpha_f.is_finite() {
-                    // A direction of zero curvature and no bound along it: no minimiser.
-                    break;
-                }
-                // Expansion: to the boundary of the box, then a projected gradient step.
-                for i in 0..n {
-                    y[i] = (y[i] - alpha_f * p[i]).clamp(lo[i], hi[i]);
-                    g[i] -= alpha_f * ap[i];
-                }
-                free_gradient(y, g, lo, hi, phi);
-                for i in 0..n {
-                    y[i] = (y[i] - alpha_bar * phi[i]).clamp(lo[i], hi[i]);
-                }
-                gradient(y, g, tmp);
-                fresh = true;
-                free_gradient(y, g, lo, hi, phi);
-                p.copy_from_slice(phi);
-            }
-        } else {
-            // Proportioning: along the chopped gradient, which frees unknowns at a bound.
-            for i in 0..n {
-                phi[i] = if y[i] > lo[i] && y[i] < hi[i] {
-                    0.0
-                } else if y[i] <= lo[i] {
-                    g[i].min(0.0)
-                } else {
-                    g[i].max(0.0)
-                };
-            }
-            scaled_multiply(system, scale, phi, tmp, ap);
-            let dad = dot(phi, ap);
-            let alpha = (beta2 / dad).min(feasible_step(y, phi, lo, hi));
-            for i in 0..n {
-                y[i] = (y[i] - alpha * phi[i]).clamp(lo[i], hi[i]);
-                g[i] -= alpha * ap[i];
-            }
-            free_gradient(y, g, lo, hi, phi);
-            p.copy_from_slice(phi);
+                g[i].max(0.0)
+            };
         }
+        scaled_multiply(self.system, self.scale, phi, tmp, ap);
+        let dad = dot(phi, ap);
+        let alpha = (beta2 / dad).min(feasible_step(y, phi, lo, hi));
+        for i in 0..n {
+            y[i] = (y[i] - alpha * phi[i]).clamp(lo[i], hi[i]);
+            g[i] -= alpha * ap[i];
+        }
+        free_gradient(y, g, lo, hi, phi);
+        p.copy_from_slice(phi);
     }
-    let mut active = 0;
-    for i in 0..n {
-        x[i] = if y[i] <= lo[i] {
-            active += 1;
-            lower[i]
-        } else if y[i] >= hi[i] {
-            active += 1;
-            upper[i]
-        } else {
-            (scale[i] * y[i]).clamp(lower[i], upper[i])
-        };
-    }
-    BoxOutcome {
-        iterations,
-        converged,
-        active,
+
+    /// x = S y, exactly at the bound where y is at one; returns how many unknowns are.
+    fn unscale(&self, y: &[f64], lower: &[f64], upper: &[f64], x: &mut [f64]) -> usize {
+        let (lo, hi, scale) = (self.lo, self.hi, self.scale);
+        let mut active = 0;
+        for i in 0..x.len() {
+            x[i] = if y[i] <= lo[i] {
+                active += 1;
+                lower[i]
+            } else if y[i] >= hi[i] {
+                active += 1;
+                upper[i]
+            } else {
+                (scale[i] * y[i]).clamp(lower[i], upper[i])
+            };
+        }
+        active
     }
 }
 
