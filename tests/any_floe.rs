@@ -365,7 +365,7 @@ fn a_gmsh_floe_runs_like_the_same_mesh_given_in_code() {
         .as_f64()
         .expect("the Gmsh floe breaks");
     // The same mesh, built in code from the file's arrays, and the same conditions.
-    let read = floecrack::mesh::gmsh::read_msh(std::path::Path::new(&file)).expect("the file");
+    let read = floecrack::io::input::read_msh(std::path::Path::new(&file)).expect("the file");
     let mesh = Mesh::new(
         read.nodes().to_vec(),
         read.triangles().to_vec(),

@@ -181,7 +181,8 @@ impl PyMesh {
     /// physical groups as patches named by `$PhysicalNames`.
     #[staticmethod]
     fn from_gmsh(path: PathBuf) -> PyResult<Self> {
-        let mesh = gmsh::read_msh(&path).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let mesh = floecrack::io::input::read_msh(&path)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(PyMesh { mesh })
     }
 

@@ -38,6 +38,18 @@ pub fn read_text(path: &Path, limit: u64) -> Result<String, String> {
     })
 }
 
+/// Reads the Gmsh MSH 4.1 file at `path` (ASCII or binary, at most [`DATA_LIMIT`] bytes) into
+/// a mesh ([`crate::mesh::gmsh::parse_msh`]).
+pub fn read_msh(path: &Path) -> Result<crate::mesh::Mesh, crate::mesh::gmsh::GmshError> {
+    let file = path.display().to_string();
+    let bytes =
+        read_bytes(path, DATA_LIMIT).map_err(|message| crate::mesh::gmsh::GmshError::Read {
+            file: file.clone(),
+            message,
+        })?;
+    crate::mesh::gmsh::parse_msh(&bytes, &file)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -55,5 +67,15 @@ mod tests {
         std::fs::write(&path, "a = 1\n").unwrap();
         assert_eq!(read_text(&path, CONFIG_LIMIT).unwrap(), "a = 1\n");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_missing_mesh_file_is_named() {
+        let missing = read_msh(Path::new("/nonexistent/floe.msh")).expect_err("no such file");
+        let text = missing.to_string();
+        assert!(
+            text.starts_with("cannot read /nonexistent/floe.msh"),
+            "{text}"
+        );
     }
 }

@@ -3,7 +3,7 @@
 //!
 //! [`Mesh::new`] is the one door: every mesh, built here ([`Mesh::rectangle`], the paper's
 //! structured mesh; [`Mesh::from_polygon`], a graded mesh of any floe outline), read from a
-//! Gmsh file ([`gmsh::read_msh`]) or brought by a caller, is validated there. It refuses
+//! Gmsh file ([`crate::io::input::read_msh`]) or brought by a caller, is validated there. It refuses
 //! indices out of range, repeated nodes in a triangle, zero-area and duplicate triangles, edges
 //! shared by more than two triangles and patches that name interior edges; it **fixes**
 //! clockwise triangles (swapping their last two nodes) and reports how many it fixed

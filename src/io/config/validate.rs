@@ -324,7 +324,7 @@ impl Config {
         }
         let gmsh_mesh = match (&m.kind, &m.file) {
             (MeshKind::Gmsh, Some(file)) => Some(
-                crate::mesh::gmsh::read_msh(Path::new(file))
+                crate::io::input::read_msh(Path::new(file))
                     .map_err(|e| ConfigError::key("mesh.file", e.to_string()))?,
             ),
             _ => None,

@@ -31,7 +31,8 @@
 //! over two lines; this one does not). Binary files read the same records as raw numbers in the
 //! byte order the file announces, with the section markers and `$PhysicalNames` in ASCII.
 //!
-//! The entry points are [`read_msh`] (a file on disk) and [`parse_msh`] (its bytes), and
+//! The entry points are [`parse_msh`] (a file's bytes; [`crate::io::input::read_msh`] reads
+//! a file on disk) and
 //! [`msh_text`] for writing. The files: `records.rs` (a position in the bytes and one record,
 //! ASCII or binary), `sections.rs` (the file's sections in order: `$MeshFormat`, `$Nodes`,
 //! `$Elements`), `physical.rs` (`$PhysicalNames` and `$Entities`: the physical groups),
@@ -51,7 +52,6 @@ pub use write::msh_text;
 
 use super::{Mesh, MeshError};
 use sections::File;
-use std::path::Path;
 
 /// Why a Gmsh file could not be read as a [`Mesh`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -166,20 +166,6 @@ fn element_type_name(code: i32) -> &'static str {
         21 => "10-node third-order triangle",
         _ => "unknown to this reader",
     }
-}
-
-/// Reads the MSH 4.1 file at `path` (ASCII or binary) into a mesh; see the module
-/// documentation for what is kept.
-pub fn read_msh(path: &Path) -> Result<Mesh, GmshError> {
-    let file = path.display().to_string();
-    let bytes =
-        crate::io::input::read_bytes(path, crate::io::input::DATA_LIMIT).map_err(|message| {
-            GmshError::Read {
-                file: file.clone(),
-                message,
-            }
-        })?;
-    parse_msh(&bytes, &file)
 }
 
 /// Reads the bytes of an MSH 4.1 file (ASCII or binary) into a mesh; `name` names the file

@@ -316,12 +316,6 @@ fn sections_are_checked_and_unknown_ones_skipped() {
         Problem::SizeT(s) if s == "3"
     ));
     assert!(matches!(refused("solid cube\n"), GmshError::Format { .. }));
-    let missing = read_msh(Path::new("/nonexistent/floe.msh")).expect_err("no such file");
-    assert!(
-        missing
-            .to_string()
-            .starts_with("cannot read /nonexistent/floe.msh")
-    );
 }
 
 /// Deterministic pseudo-random numbers (xorshift64*) for the garbage tests.
@@ -370,13 +364,15 @@ fn truncated_files_and_garbage_give_errors_not_panics() {
 // The floe of examples/data, made by Gmsh from floe.geo (see the command there).
 
 fn data(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("examples/data")
         .join(name)
 }
 
 fn floe(name: &str) -> Mesh {
-    read_msh(&data(name)).unwrap_or_else(|e| panic!("{e}"))
+    let path = data(name);
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    parse_msh(&bytes, name).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The points of floe.geo, by tag: (x, y) in m.

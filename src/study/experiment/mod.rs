@@ -8,8 +8,8 @@ use crate::io::config::{
     Config, FloeShape, LoadKind, LoadingKind, MeshKind, RightEdge, ThicknessKind,
 };
 use crate::mesh::Mesh;
+use crate::mesh::Patch;
 use crate::mesh::{MeshOptions, RefinementZone};
-use crate::mesh::{Patch, gmsh};
 use crate::physics::material::{FractureModel, Material};
 use crate::physics::thickness::{Network, Segment, Thickness, ThicknessField};
 use crate::plot::figures::{Labels, LoadingWords};

@@ -125,7 +125,8 @@ pub fn floe_mesh(config: &Config, segments: &[Segment]) -> Result<Mesh, ProblemE
         )),
         MeshKind::Gmsh => {
             let file = m.file.clone().unwrap_or_default();
-            gmsh::read_msh(Path::new(&file)).map_err(|e| ProblemError::Mesh(e.to_string()))
+            crate::io::input::read_msh(Path::new(&file))
+                .map_err(|e| ProblemError::Mesh(e.to_string()))
         }
         MeshKind::Delaunay => {
             let polygon = config
