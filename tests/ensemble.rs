@@ -360,7 +360,8 @@ fn a_folder_of_another_ensemble_is_refused() {
     ];
     args.push(out.to_str().unwrap());
     args.extend_from_slice(&["--set", "mesh.nx=6", "--set", "mesh.ny=6"]);
-    refused(floecrack(&args), "samples = 2 vs 3");
+    args[2] = "1";
+    refused(floecrack(&args), "samples = 2 vs 1");
     args[4] = "6";
     args[2] = "2";
     refused(floecrack(&args), "seed = 5 vs 6");
@@ -708,4 +709,46 @@ fn fragments_and_crack_lengths_are_recorded_per_floe() {
         let total: f64 = areas.iter().sum();
         assert!((total - 1e6).abs() <= 1e-12 * 1e6, "{total}");
     }
+}
+
+/// Raising `--samples` on a folder of the same ensemble computes only the new floes, and the
+/// folder then equals a fresh run of the larger ensemble (floe i depends on the seed and i
+/// alone).
+#[test]
+fn an_ensemble_grows_in_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |out: &Path, samples: &str| {
+        ok(floecrack(&[
+            "ensemble",
+            "--samples",
+            samples,
+            "--seed",
+            "5",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            "mesh.nx=6",
+            "--set",
+            "mesh.ny=6",
+        ]))
+    };
+    let grown = dir.path().join("grown");
+    run(&grown, "2");
+    let output = run(&grown, "3");
+    let said = String::from_utf8_lossy(&output.stdout).to_string();
+    assert!(
+        said.contains("3/3 floes recorded (1 computed now") && said.contains("2 from before"),
+        "{said}"
+    );
+    let fresh = dir.path().join("fresh");
+    run(&fresh, "3");
+    assert_eq!(
+        without_seconds(&read(&grown.join("results.csv"))),
+        without_seconds(&read(&fresh.join("results.csv")))
+    );
+    assert_eq!(
+        read(&grown.join("ensemble.json")),
+        read(&fresh.join("ensemble.json"))
+    );
 }

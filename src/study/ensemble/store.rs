@@ -162,8 +162,10 @@ pub struct EnsembleDir {
 
 impl EnsembleDir {
     /// Opens (or creates) `dir` for the ensemble `manifest` describes and reads the floes
-    /// already recorded there. Refuses a folder of another ensemble (another configuration,
-    /// seed, sample count, variant, shard or floecrack version), a folder with results but no
+    /// already recorded there. A folder of the same ensemble with fewer samples grows to
+    /// `manifest`'s count (its manifest is rewritten; the floes recorded are kept). Refuses a
+    /// folder of another ensemble (another configuration, seed, a lower sample count,
+    /// variant, shard or floecrack version), a folder with results but no
     /// manifest, records that do not belong to the ensemble, and a folder another process is
     /// writing into.
     pub fn open(
@@ -193,7 +195,16 @@ impl EnsembleDir {
         let floes = dir.join("floes");
         if dir.join("ensemble.json").exists() {
             let existing = Manifest::read(dir)?;
-            if existing != *manifest {
+            // More samples of the same ensemble: floe i depends on (seed, i) alone, so the
+            // floes recorded stay members and only the new ones are computed.
+            let grows = existing.samples < manifest.samples
+                && Manifest {
+                    samples: manifest.samples,
+                    ..existing.clone()
+                } == *manifest;
+            if grows {
+                manifest.write(dir)?;
+            } else if existing != *manifest {
                 let lines = manifest_mismatch(&existing, manifest);
                 return Err(EnsembleError::Mismatch(format!(
                     "{} holds another ensemble; it differs in (there vs here):\n  {}\n\
