@@ -340,3 +340,24 @@ fn an_output_folder_that_cannot_be_written_is_bad_input() {
     assert_eq!(result.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&result.stderr).contains("cannot write"));
 }
+
+/// `floecrack config` prints the resolved defaults (the configuration an empty file gives,
+/// key for key), takes `--set`, and refuses a bad value as a run does.
+#[test]
+fn config_prints_the_resolved_configuration() {
+    let o = floecrack(&["config"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let printed: floecrack::io::config::Config =
+        toml::from_str(&String::from_utf8_lossy(&o.stdout)).expect("TOML of a configuration");
+    let defaults = floecrack::io::config::Config::load(None, &[]).expect("the defaults");
+    assert_eq!(printed, defaults);
+    assert_eq!(printed.mesh.nx, 200);
+    assert_eq!(printed.loading.displacement, Some(defaults.displacement()));
+    let o = floecrack(&["config", "--set", "mesh.nx=50"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("nx = 50"), "{text}");
+    let o = floecrack(&["config", "--set", "mesh.nx=0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("mesh.nx"));
+    assert!(o.stdout.is_empty());
+}

@@ -4,6 +4,7 @@
 //! status (docs/reference/exit-statuses.md).
 
 pub mod bench;
+pub mod config;
 pub mod ensemble;
 pub mod gallery;
 pub mod merge;
