@@ -48,10 +48,22 @@ pyo3::create_exception!(
      coarser mesh or fewer jobs, or pass force=True to try anyway."
 );
 
+/// The deepest nesting of dicts and lists a configuration dict may have.
+const MAX_CONFIG_DEPTH: usize = 64;
+
 /// A Python value as a TOML value; `path` is its dotted key, for the error message.
 fn to_toml(value: &Bound<'_, PyAny>, path: &str) -> PyResult<Option<toml::Value>> {
     if value.is_none() {
         return Ok(None);
+    }
+    // A configuration is a few levels deep; a dict or list that contains itself is infinitely
+    // so, and would otherwise end the interpreter by overflowing the stack.
+    let depth = path.matches(['.', '[']).count();
+    if depth > MAX_CONFIG_DEPTH {
+        return Err(PyValueError::new_err(format!(
+            "`{}...`: nested more than {MAX_CONFIG_DEPTH} levels deep (a dict or list that contains itself?)",
+            path.chars().take(80).collect::<String>()
+        )));
     }
     if value.is_instance_of::<PyBool>() {
         return Ok(Some(toml::Value::Boolean(value.extract()?)));

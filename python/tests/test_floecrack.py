@@ -602,3 +602,24 @@ def test_from_toml_reads_the_examples_as_the_cli_does(tmp_path):
     if cli() is not None:
         status, _, err = cli_run(tmp_path, "run", str(bad), "--out", "cli")
         assert status == 2 and str(e.value) in err
+
+
+def test_a_configuration_that_contains_itself_is_refused_not_a_crash():
+    # A cycle would recurse without end in the conversion (a stack overflow ends the
+    # interpreter); it is refused at the 65th level with a ValueError naming the key.
+    d = {"mesh": {"nx": 10}}
+    d["mesh"]["me"] = d
+    with pytest.raises(ValueError, match=r"`mesh\.me\.mesh\.me.*nested more than 64 levels"):
+        floecrack.Floe(d)
+    loop = []
+    loop.append(loop)
+    with pytest.raises(ValueError, match="nested more than 64 levels"):
+        floecrack.Floe({"thickness": {"segments": loop}})
+    # A deep but acyclic nesting is refused the same way, a shallow one is not.
+    deep = {"x": 1.0}
+    for _ in range(70):
+        deep = {"x": deep}
+    with pytest.raises(ValueError, match="nested more than 64 levels"):
+        floecrack.Floe({"mesh": deep})
+    with pytest.raises(ValueError, match="mesh"):
+        floecrack.Floe({"mesh": {"x": {"y": 1.0}}})
