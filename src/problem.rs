@@ -672,6 +672,12 @@ fn spread_point_force(mesh: &Mesh, at: [f64; 2], force: [f64; 2], width: f64, f:
         k = (k + n - 1) % n;
         steps += 1;
     }
+    if weights.is_empty() {
+        // An arc narrower than the quadrature sees no kernel: the force acts at the nearest
+        // boundary point itself, shared by its edge's two nodes, which gives the same force
+        // and moment.
+        weights = vec![(ring[k0 % n], 1.0 - t0), (ring[(k0 + 1) % n], t0)];
+    }
     let total: f64 = weights.iter().map(|w| w.1).sum();
     for (node, w) in weights {
         f[2 * node] += force[0] * w / total;
@@ -790,6 +796,32 @@ mod tests {
             .map(|n| (p.mesh.nodes()[n][0] - 2.0) * f[2 * n + 1])
             .sum();
         assert!(moment.abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_point_force_narrower_than_the_cells_keeps_its_force_and_moment() {
+        // Width 1e-9 m on 1 m edges: no quadrature point lies under the kernel. The force
+        // acts at the nearest boundary point (2.3, 0) of the bottom edge, shared linearly by
+        // nodes 2 and 3: the nodal loads sum to the force and their moment about the origin
+        // is that of the force at (2.3, 0).
+        for width in [1e-9, 1e-3] {
+            let p = small().load(Load::Point {
+                at: [2.3, -1e-10],
+                force: [3.0, 10.0],
+                width,
+            });
+            let f = p.nodal_loads().expect("loads");
+            let fx: f64 = f.iter().step_by(2).sum();
+            let fy: f64 = f.iter().skip(1).step_by(2).sum();
+            assert!((fx - 3.0).abs() < 1e-12 && (fy - 10.0).abs() < 1e-12, "{width}");
+            let moment: f64 = (0..15)
+                .map(|n| {
+                    let x = p.mesh.nodes()[n];
+                    x[0] * f[2 * n + 1] - x[1] * f[2 * n]
+                })
+                .sum();
+            assert!((moment - 2.3 * 10.0).abs() < 1e-9, "{width}: {moment}");
+        }
     }
 
     #[test]
