@@ -286,6 +286,8 @@ pub(crate) fn check_memory(nodes: Option<u64>, parallel: usize, what: &str) -> P
 pub(crate) enum RunFailure {
     Setup(SolverError),
     Solve(SolverError),
+    /// The thread pool of the run could not be started.
+    Threads(String),
 }
 
 impl From<RunFailure> for PyErr {
@@ -297,6 +299,7 @@ impl From<RunFailure> for PyErr {
             }
             RunFailure::Setup(e) => NumericalError::new_err(format!("setting up the floe: {e}")),
             RunFailure::Solve(e) => NumericalError::new_err(format!("numerical failure: {e}")),
+            RunFailure::Threads(e) => PyRuntimeError::new_err(e),
         }
     }
 }
@@ -322,8 +325,12 @@ fn run_config(
     let outcome = detached::detached(py, &cancel, progress, |steps| {
         let mut floe = Floe::with_data(&config, data).map_err(RunFailure::Setup)?;
         floe.set_cancel(Some(cancel.clone()));
-        let report = floe
-            .run(|step, _| steps.report(step))
+        // A single run: its factorisations and solves on every core (the numbers do not
+        // depend on it).
+        let threads = resources::default_threads();
+        floe.set_threads(threads);
+        let report = resources::with_threads(threads, || floe.run(|step, _| steps.report(step)))
+            .map_err(RunFailure::Threads)?
             .map_err(RunFailure::Solve)?;
         Ok::<_, RunFailure>((floe, report))
     })?;

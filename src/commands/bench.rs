@@ -7,6 +7,7 @@ use floecrack::io::output::write_atomic;
 use floecrack::study::bench::{
     Case, CaseBench, MeshBench, PLAIN_METHOD, bench_case, bench_mesh, case_config,
 };
+use floecrack::study::resources::with_threads;
 use std::path::PathBuf;
 
 /// Arguments of `floecrack bench`.
@@ -36,6 +37,10 @@ pub struct BenchArgs {
     /// Also write the figures as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Threads of each floe's sparse factorisations and triangular solves (the ensemble's
+    /// floes keep one each); with more than one, `cpu s` counts the calling thread only.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub threads: usize,
 }
 
 /// The measured configuration: the defaults without the settled crack (the benchmark times
@@ -151,8 +156,19 @@ fn print_ratios(what: &str, r: &CaseBench, other: &CaseBench) {
     );
 }
 
-/// Runs the benchmark and prints a table.
+/// Runs the benchmark and prints a table, inside a pool of `--threads` threads.
 pub fn run(args: BenchArgs) -> Result<(), Failure> {
+    if args.threads == 0 {
+        return Err(Failure::Input(
+            "--threads must be at least 1, got 0".to_string(),
+        ));
+    }
+    with_threads(args.threads, || run_in_pool(args)).map_err(Failure::Run)?
+}
+
+/// The benchmark of [`run`], on the pool it started.
+fn run_in_pool(args: BenchArgs) -> Result<(), Failure> {
+    let threads = args.threads;
     let base = config_with(&args.overrides)?;
     let plain = config_with(&plain_overrides(&args.overrides))?;
     let (sizes, cases) = parse_sizes_and_cases(&args)?;
@@ -175,11 +191,11 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         );
     }
     for &n in &sizes {
-        let b = bench_mesh(&base, n, args.iterations)
+        let b = bench_mesh(&base, n, args.iterations, threads)
             .map_err(|e| Failure::Run(format!("mesh {n}: {e}")))?;
         print_mesh("floecrack", &b);
         if args.baseline {
-            let p = bench_mesh(&plain, n, args.iterations)
+            let p = bench_mesh(&plain, n, args.iterations, threads)
                 .map_err(|e| Failure::Run(format!("mesh {n}: {e}")))?;
             print_mesh("plain", &p);
             println!(
@@ -205,13 +221,13 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
     for case in cases {
         let config =
             case_config(case, &args.overrides).map_err(|e| Failure::Input(e.to_string()))?;
-        let r =
-            bench_case(case, &config).map_err(|e| Failure::Run(format!("{}: {e}", case.name())))?;
+        let r = bench_case(case, &config, threads)
+            .map_err(|e| Failure::Run(format!("{}: {e}", case.name())))?;
         print_case("floecrack", &r);
         if args.baseline {
             let config = case_config(case, &plain_overrides(&args.overrides))
                 .map_err(|e| Failure::Input(e.to_string()))?;
-            let p = bench_case(case, &config)
+            let p = bench_case(case, &config, threads)
                 .map_err(|e| Failure::Run(format!("{}: {e}", case.name())))?;
             print_case("plain", &p);
             let cpu_ratio = match (p.cpu_seconds, r.cpu_seconds) {
@@ -224,7 +240,7 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         if !args.compare.is_empty() {
             let config = case_config(case, &compared_overrides)
                 .map_err(|e| Failure::Input(e.to_string()))?;
-            let q = bench_case(case, &config)
+            let q = bench_case(case, &config, threads)
                 .map_err(|e| Failure::Run(format!("{}: {e}", case.name())))?;
             print_case("compared", &q);
             print_ratios("compared", &r, &q);

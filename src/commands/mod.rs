@@ -32,6 +32,17 @@ fn jobs_or_cores(jobs: Option<usize>) -> usize {
     jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
+/// `--threads` of a single run, or by default one per core.
+fn threads_or_cores(threads: Option<usize>) -> Result<usize, Failure> {
+    match threads {
+        Some(0) => Err(Failure::Input(
+            "--threads must be at least 1, got 0".to_string(),
+        )),
+        Some(n) => Ok(n),
+        None => Ok(resources::default_threads()),
+    }
+}
+
 /// A library error that tells whether the user's input is at fault.
 pub trait Classify: std::fmt::Display {
     /// Whether the error is the user's input (exit status 2) rather than a failure of the

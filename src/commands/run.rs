@@ -7,6 +7,7 @@ use floecrack::io::output;
 use floecrack::plot::figures::outcome_words_with;
 use floecrack::study::experiment::{Floe, describe_step};
 use floecrack::study::record::{RecordOptions, run_recorded};
+use floecrack::study::resources::with_threads;
 use std::path::PathBuf;
 
 /// Which VTU files a run writes (`--fields`).
@@ -52,6 +53,10 @@ pub struct RunArgs {
     /// at which damage would start (stdout and OUT/check.json); no staggered solve.
     #[arg(long)]
     pub check_elastic: bool,
+    /// Threads of the floe's sparse factorisations and triangular solves (default: one per
+    /// core); the numbers do not depend on it.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
 }
 
 /// Runs one floe and writes its outputs.
@@ -109,11 +114,16 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         fields: args.fields.into(),
     };
     let loading = floe.labels().loading.clone();
-    let run = run_recorded(&config, &mut floe, &args.out, options, |index, step| {
-        if !args.quiet {
-            eprintln!("{}", describe_step(index, &loading, step));
-        }
+    let threads = super::threads_or_cores(args.threads)?;
+    floe.set_threads(threads);
+    let run = with_threads(threads, || {
+        run_recorded(&config, &mut floe, &args.out, options, |index, step| {
+            if !args.quiet {
+                eprintln!("{}", describe_step(index, &loading, step));
+            }
+        })
     })
+    .map_err(Failure::Run)?
     .map_err(|e| Failure::Run(e.to_string()))?;
     let report = &run.report;
     for w in &report.warnings {

@@ -8,6 +8,7 @@ use floecrack::io::output;
 use floecrack::post::fragments;
 use floecrack::study::experiment::Floe;
 use floecrack::study::record::{RecordOptions, run_recorded};
+use floecrack::study::resources::with_threads;
 use floecrack::study::split::{self, SplitFloe, SplitOptions};
 use std::path::PathBuf;
 
@@ -37,6 +38,10 @@ pub struct SplitArgs {
     /// The output folder.
     #[arg(long, default_value = "out/split")]
     pub out: PathBuf,
+    /// Threads of the floe's sparse factorisations and triangular solves (default: one per
+    /// core); the numbers do not depend on it.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
 }
 
 /// Runs the split and writes `fragments.geojson` and `summary.json` (with the run's other
@@ -66,8 +71,13 @@ pub fn run(args: SplitArgs) -> Result<(), Failure> {
     let record = RecordOptions {
         fields: FieldOutput::Final,
     };
-    let run = run_recorded(&config, &mut floe, &args.out, record, |_, _| {})
-        .map_err(|e| Failure::Run(e.to_string()))?;
+    let threads = super::threads_or_cores(args.threads)?;
+    floe.set_threads(threads);
+    let run = with_threads(threads, || {
+        run_recorded(&config, &mut floe, &args.out, record, |_, _| {})
+    })
+    .map_err(Failure::Run)?
+    .map_err(|e| Failure::Run(e.to_string()))?;
     // The pieces, whole floe included when it held, each with its parent.
     let pieces = floe.fragments();
     let mut text = serde_json::to_string_pretty(&fragments::geojson(&pieces, parent.as_ref()))

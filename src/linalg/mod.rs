@@ -127,6 +127,27 @@ pub struct SpdSystem {
     has_factor: bool,
     /// Whether [`SpdSystem::precondition`] solves with a single-precision copy of the factor.
     single_precision: bool,
+    /// Threads of the factorisations and triangular solves ([`SpdSystem::set_threads`]).
+    threads: usize,
+}
+
+/// faer's parallelism for `threads` threads: sequential for one (or none), else split into
+/// `threads` tasks of the current thread pool.
+pub fn parallelism(threads: usize) -> Par {
+    if threads <= 1 {
+        Par::Seq
+    } else {
+        Par::rayon(threads)
+    }
+}
+
+/// The scratch memory of a factorisation and of the solves in either precision with `par`.
+fn scratch(symbolic: &SymbolicCholesky<usize>, par: Par) -> StackReq {
+    StackReq::any_of(&[
+        symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        symbolic.solve_in_place_scratch::<f64>(1, par),
+        symbolic.solve_in_place_scratch::<f32>(1, par),
+    ])
 }
 
 impl SpdSystem {
@@ -191,7 +212,29 @@ impl SpdSystem {
             cholesky: None,
             has_factor: false,
             single_precision: false,
+            threads: 1,
         }
+    }
+
+    /// Runs the factorisations and triangular solves on `threads` threads of the current
+    /// rayon pool (faer's supernodal kernels; 1, the default: sequential). The scratch
+    /// memory is sized for it here, so the solves still allocate nothing of their own.
+    pub fn set_threads(&mut self, threads: usize) {
+        let threads = threads.max(1);
+        if threads == self.threads {
+            return;
+        }
+        self.threads = threads;
+        if let (Some(cholesky), Some(Ok(symbolic))) =
+            (self.cholesky.as_mut(), self.pattern.symbolic.get())
+        {
+            cholesky.workspace = MemBuffer::new(scratch(symbolic, parallelism(threads)));
+        }
+    }
+
+    /// The threads of the factorisations and solves ([`SpdSystem::set_threads`]).
+    pub fn threads(&self) -> usize {
+        self.threads
     }
 
     /// A zero matrix of this system's pattern, sharing it and its symbolic factor (computed
@@ -218,14 +261,9 @@ impl SpdSystem {
         }
         let symbolic = self.pattern.symbolic()?;
         let factor = vec![0.0; symbolic.len_val()];
-        let req = StackReq::any_of(&[
-            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
-            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
-            symbolic.solve_in_place_scratch::<f32>(1, Par::Seq),
-        ]);
         self.cholesky = Some(Cholesky {
             factor,
-            workspace: MemBuffer::new(req),
+            workspace: MemBuffer::new(scratch(symbolic, parallelism(self.threads))),
             single: Vec::new(),
             single_rhs: Vec::new(),
         });
@@ -298,7 +336,7 @@ impl SpdSystem {
                 matrix,
                 Side::Lower,
                 LltRegularization::default(),
-                Par::Seq,
+                parallelism(self.threads),
                 stack,
                 Default::default(),
             )
@@ -360,6 +398,7 @@ impl SpdSystem {
             &cholesky.single,
             &mut cholesky.single_rhs,
             &mut cholesky.workspace,
+            parallelism(self.threads),
         );
         for (v, &s) in z.iter_mut().zip(cholesky.single_rhs.iter()) {
             *v = f64::from(s);
@@ -381,7 +420,13 @@ impl SpdSystem {
         let Some(Ok(symbolic)) = self.pattern.symbolic.get() else {
             unreachable!("a factorisation made the symbolic factor");
         };
-        factor_solve(symbolic, &cholesky.factor, rhs, &mut cholesky.workspace);
+        factor_solve(
+            symbolic,
+            &cholesky.factor,
+            rhs,
+            &mut cholesky.workspace,
+            parallelism(self.threads),
+        );
     }
 
     /// The diagonal of A (the first stored entry of each column of the lower triangle).
@@ -429,12 +474,13 @@ fn factor_solve<T: faer::traits::ComplexField>(
     factor: &[T],
     rhs: &mut [T],
     workspace: &mut MemBuffer,
+    par: Par,
 ) {
     let n = rhs.len();
     LltRef::new(symbolic, factor).solve_in_place_with_conj(
         Conj::No,
         MatMut::from_column_major_slice_mut(rhs, n, 1),
-        Par::Seq,
+        par,
         MemStack::new(workspace),
     );
 }

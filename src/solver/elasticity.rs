@@ -173,6 +173,15 @@ impl ElasticityStep {
         })
     }
 
+    /// Runs the factorisations and triangular solves (the coarsest multigrid level's too) on
+    /// `threads` threads ([`SpdSystem::set_threads`]).
+    pub fn set_threads(&mut self, threads: usize) {
+        self.system.set_threads(threads);
+        if let Some(multigrid) = &mut self.multigrid {
+            multigrid.set_threads(threads);
+        }
+    }
+
     /// The numbering of the displacement dofs.
     pub fn dofs(&self) -> &DofMap {
         &self.dofs

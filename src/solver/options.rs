@@ -95,6 +95,11 @@ pub struct SolverOptions {
     pub anderson_depth: usize,
     /// How the phase field is kept from healing between accepted load steps.
     pub irreversibility: Irreversibility,
+    /// Threads of the sparse Cholesky factorisations and triangular solves (faer's
+    /// supernodal kernels, on the current rayon pool); 1 keeps them sequential, as the
+    /// floes of an ensemble run (one thread each). The numbers do not depend on it
+    /// (docs/performance.md, "Both cores for one floe").
+    pub threads: usize,
 }
 
 impl Default for SolverOptions {
@@ -107,6 +112,7 @@ impl Default for SolverOptions {
             acceleration: Acceleration::Anderson,
             anderson_depth: 5,
             irreversibility: Irreversibility::None,
+            threads: 1,
         }
     }
 }
@@ -121,6 +127,7 @@ impl SolverOptions {
             acceleration: Acceleration::None,
             anderson_depth: 5,
             irreversibility: Irreversibility::None,
+            threads: 1,
         }
     }
 }

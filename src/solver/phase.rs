@@ -113,6 +113,12 @@ impl PhaseStep {
         })
     }
 
+    /// Runs the factorisations and triangular solves on `threads` threads
+    /// ([`SpdSystem::set_threads`]).
+    pub fn set_threads(&mut self, threads: usize) {
+        self.system.set_threads(threads);
+    }
+
     /// The numbering of the phase-field nodes.
     pub fn dofs(&self) -> &DofMap {
         &self.dofs

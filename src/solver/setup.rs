@@ -99,7 +99,7 @@ impl Staggered {
             }
         }
         let ns = phase.dofs().unknowns();
-        Ok(Staggered {
+        let mut solver = Staggered {
             scaled_dofs,
             loads: vec![0.0; 2 * nn],
             reference_loads,
@@ -130,7 +130,18 @@ impl Staggered {
             phase,
             state,
             cancel: None,
-        })
+        };
+        solver.set_threads(options.threads);
+        Ok(solver)
+    }
+
+    /// Runs the sparse factorisations and triangular solves of both half-steps on `threads`
+    /// threads of the current rayon pool (1: sequential); see [`SolverOptions::threads`].
+    pub fn set_threads(&mut self, threads: usize) {
+        let threads = threads.max(1);
+        self.options.threads = threads;
+        self.elasticity.set_threads(threads);
+        self.phase.set_threads(threads);
     }
 
     /// Sets the flag that stops [`Staggered::minimise`] before its next iteration (`None`:

@@ -99,14 +99,21 @@ pub fn peak_memory_bytes() -> Option<u64> {
 /// in one step of its traction ramp: three untimed iterations at 50 kN/m from the intact
 /// state, then the load raised to 55 kN/m and the iterations timed (the phase field moves by
 /// 1e-2 … 1e-5 per iteration, as in the ramp's steps). `base` gives every other setting
-/// (solver choices included).
-pub fn bench_mesh(base: &Config, n: usize, iterations: usize) -> Result<MeshBench, SolverError> {
+/// (solver choices included); the factorisations and solves run on `threads` threads of the
+/// current rayon pool.
+pub fn bench_mesh(
+    base: &Config,
+    n: usize,
+    iterations: usize,
+    threads: usize,
+) -> Result<MeshBench, SolverError> {
     let mut config = base.clone();
     config.mesh.nx = n;
     config.mesh.ny = n;
     config.thickness.kind = ThicknessKind::Uniform;
     config.loading.kind = LoadingKind::TractionRamp;
     let mut floe = Floe::new(&config)?;
+    floe.set_threads(threads);
     let solver = floe.solver_mut();
     solver.set_linear_tolerance_for(config.solver.tolerance);
     // The paper's problem carries the unit traction: the load factor is L in N/m.
@@ -257,16 +264,18 @@ pub fn case_config(case: Case, extra: &[String]) -> Result<Config, ConfigError> 
     })
 }
 
-/// Runs one case end to end.
-pub fn bench_case(case: Case, config: &Config) -> Result<CaseBench, BenchError> {
+/// Runs one case end to end, each floe's factorisations and solves on `threads` threads of
+/// the current rayon pool (the ensemble's floes on one thread each).
+pub fn bench_case(case: Case, config: &Config, threads: usize) -> Result<CaseBench, BenchError> {
     match case {
         Case::Ensemble20 => return bench_ensemble(config, 20),
-        Case::DfnRamps => return bench_floes(config),
+        Case::DfnRamps => return bench_floes(config, threads),
         _ => {}
     }
     let started = Instant::now();
     let cpu_started = thread_cpu_seconds();
     let mut floe = Floe::new(config)?;
+    floe.set_threads(threads);
     let report = floe.run(|_, _| {})?;
     Ok(CaseBench {
         case: case.name(),
@@ -282,7 +291,7 @@ pub fn bench_case(case: Case, config: &Config) -> Result<CaseBench, BenchError> 
 }
 
 /// Runs the floes of [`Case::DfnRamps`] one after the other; the figures add up over them.
-fn bench_floes(config: &Config) -> Result<CaseBench, BenchError> {
+fn bench_floes(config: &Config, threads: usize) -> Result<CaseBench, BenchError> {
     let started = Instant::now();
     let cpu_started = thread_cpu_seconds();
     let mut total = CaseBench {
@@ -300,6 +309,7 @@ fn bench_floes(config: &Config) -> Result<CaseBench, BenchError> {
         let mut c = config.clone();
         c.thickness.seed = seed;
         let mut floe = Floe::new(&c)?;
+        floe.set_threads(threads);
         let report = floe.run(|_, _| {})?;
         total.iterations += report.steps.iter().map(|s| s.iterations).sum::<usize>();
         total.load_steps += report.steps.len();

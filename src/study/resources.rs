@@ -1,7 +1,7 @@
 //! Resource checks before a run starts: the memory a mesh needs against the memory the
 //! machine has free ([`check_memory`], the one admission check of the command line and the
 //! Python bindings), so that a mesh too large is refused with a message instead of ending
-//! in an allocation failure.
+//! in an allocation failure; and the threads of one floe ([`with_threads`]).
 
 use crate::io::config::{Config, MeshKind};
 
@@ -103,6 +103,25 @@ pub fn estimated_nodes(config: &Config) -> Option<u64> {
             })
         }
     }
+}
+
+/// The threads a single run uses by default: one per core.
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Runs `work` inside a rayon pool of `threads` threads, where a floe whose solver was given
+/// as many ([`crate::study::experiment::Floe::set_threads`]) runs its factorisations and
+/// triangular solves; with one thread (an ensemble's floe) `work` runs here, on this thread.
+pub fn with_threads<T: Send>(threads: usize, work: impl FnOnce() -> T + Send) -> Result<T, String> {
+    if threads <= 1 {
+        return Ok(work());
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
+    Ok(pool.install(work))
 }
 
 #[cfg(test)]

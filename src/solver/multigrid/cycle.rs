@@ -6,10 +6,10 @@ use super::Hierarchy;
 use super::pattern::Pattern;
 use super::smoother::{gauss_seidel, invert_blocks, residual};
 use super::transfer::Transfer;
-use crate::linalg::{LinalgError, Precondition, SpdSystem};
+use crate::linalg::{LinalgError, Precondition, SpdSystem, parallelism};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
-use faer::sparse::linalg::cholesky::LltRef;
+use faer::sparse::linalg::cholesky::{LltRef, SymbolicCholesky};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 use std::sync::Arc;
@@ -40,6 +40,16 @@ pub struct Multigrid {
     pub(super) coarse_values: Vec<f64>,
     pub(super) coarse_factor: Vec<f64>,
     pub(super) coarse_workspace: MemBuffer,
+    /// Threads of the coarsest factorisation and solve ([`Multigrid::set_threads`]).
+    pub(super) threads: usize,
+}
+
+/// The scratch memory of the coarsest factorisation and solve with `par`.
+fn coarse_scratch(symbolic: &SymbolicCholesky<usize>, par: Par) -> StackReq {
+    StackReq::any_of(&[
+        symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        symbolic.solve_in_place_scratch::<f64>(1, par),
+    ])
 }
 
 impl Multigrid {
@@ -66,10 +76,6 @@ impl Multigrid {
             .max()
             .unwrap_or(0);
         let symbolic = &hierarchy.coarse_symbolic;
-        let req = StackReq::any_of(&[
-            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
-            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
-        ]);
         Multigrid {
             levels,
             coefficients: hierarchy
@@ -90,8 +96,22 @@ impl Multigrid {
             row_position: vec![0; widest],
             coarse_values: vec![0.0; hierarchy.coarse_row_idx.len()],
             coarse_factor: vec![0.0; symbolic.len_val()],
-            coarse_workspace: MemBuffer::new(req),
+            coarse_workspace: MemBuffer::new(coarse_scratch(symbolic, Par::Seq)),
+            threads: 1,
             hierarchy,
+        }
+    }
+
+    /// Runs the coarsest factorisation and solve on `threads` threads (1: sequential), its
+    /// scratch memory sized for it here.
+    pub fn set_threads(&mut self, threads: usize) {
+        let threads = threads.max(1);
+        if threads != self.threads {
+            self.threads = threads;
+            self.coarse_workspace = MemBuffer::new(coarse_scratch(
+                &self.hierarchy.coarse_symbolic,
+                parallelism(threads),
+            ));
         }
     }
 
@@ -185,7 +205,7 @@ impl Multigrid {
                 matrix,
                 Side::Lower,
                 LltRegularization::default(),
-                Par::Seq,
+                parallelism(self.threads),
                 MemStack::new(&mut self.coarse_workspace),
                 Default::default(),
             )
@@ -205,7 +225,7 @@ impl Multigrid {
             llt.solve_in_place_with_conj(
                 Conj::No,
                 MatMut::from_column_major_slice_mut(&mut level.x, n, 1),
-                Par::Seq,
+                parallelism(self.threads),
                 MemStack::new(&mut self.coarse_workspace),
             );
             return;

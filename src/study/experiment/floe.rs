@@ -214,6 +214,13 @@ impl Floe {
         self.solver.set_cancel(cancel);
     }
 
+    /// Runs the solver's sparse factorisations and triangular solves on `threads` threads
+    /// (1, the default of every floe: sequential); call the run inside a pool of that many
+    /// ([`crate::study::resources::with_threads`]). The numbers do not depend on it.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.solver.set_threads(threads);
+    }
+
     /// The weights of the force reported as each step's `reaction`.
     pub fn probe(&self) -> &[f64] {
         &self.probe

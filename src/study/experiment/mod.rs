@@ -123,6 +123,8 @@ pub fn solver_options(config: &Config) -> SolverOptions {
         acceleration: config.solver.acceleration,
         anderson_depth: config.solver.anderson_depth,
         irreversibility: config.solver.irreversibility,
+        // One thread per floe: a single run asks for more with `Floe::set_threads`.
+        threads: 1,
     }
 }
 
