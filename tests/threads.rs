@@ -1,7 +1,8 @@
 //! A floe's factorisations and triangular solves on two threads (`--threads 2`) give the
-//! numbers of the one-thread run: docs/performance.md, "Both cores for one floe", says which
-//! (bit for bit, or within 1e-12 where faer's parallel kernels sum in another order) and
-//! these tests hold it to that.
+//! numbers of the one-thread run (docs/performance.md, "Both cores for one floe"): the same
+//! counts and verdicts, and states within 1e-12 relative where faer's parallel kernels add
+//! the same products in another order (on these small meshes they do not: the states were
+//! equal bit for bit when this was written, which the tests print but do not require).
 
 use floecrack::io::config::{Config, ConfigSource};
 use floecrack::linalg::SpdSystem;
@@ -23,7 +24,8 @@ fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
 
 /// The bound of docs/performance.md: the parallel kernels may add the same products in
 /// another order, each sum then moving by a few ulps, which the factorisation's backward
-/// stability keeps at this order in a system of condition number about 1e4.
+/// stability keeps at this order in systems of condition number up to about 1e4 (the
+/// grid's is about 1e5·h², the run's states are fixed points of well-posed load steps).
 const TOLERANCE: f64 = 1e-12;
 
 /// The P1 stiffness plus mass matrix of an n × n grid of squares cut into triangles, as the
@@ -68,10 +70,11 @@ fn grid_system(n: usize) -> (SpdSystem, Vec<f64>) {
     (system, vec![1.0; unknowns])
 }
 
-/// Factorises and solves the system of a 200 × 200 grid (40 401 unknowns: faer's parallel
-/// kernels split its larger supernodes) with `threads` threads.
+/// Factorises and solves the system of a 300 × 300 grid (90 601 unknowns, as many as the
+/// paper's elasticity system: faer's parallel kernels split its larger supernodes) with
+/// `threads` threads.
 fn grid_solution(threads: usize) -> Vec<f64> {
-    let (mut system, mut x) = grid_system(200);
+    let (mut system, mut x) = grid_system(300);
     system.set_threads(threads);
     with_threads(threads, || {
         system.factorize().unwrap();
@@ -93,9 +96,9 @@ fn two_threads_factorise_and_solve_as_one() {
         difference <= TOLERANCE,
         "relative difference {difference:e}"
     );
-    assert_eq!(
-        one, two,
-        "not bit for bit (relative difference {difference:e})"
+    eprintln!(
+        "grid: bit for bit {}, relative difference {difference:e}",
+        one == two
     );
 }
 
@@ -141,9 +144,9 @@ fn a_two_thread_run_is_the_one_thread_run() {
             difference <= TOLERANCE,
             "{name}: relative difference {difference:e}"
         );
-        assert_eq!(
-            a, b,
-            "{name} not bit for bit (relative difference {difference:e})"
+        eprintln!(
+            "{name}: bit for bit {}, relative difference {difference:e}",
+            a == b
         );
     }
 }

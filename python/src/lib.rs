@@ -325,9 +325,8 @@ fn run_config(
     let outcome = detached::detached(py, &cancel, progress, |steps| {
         let mut floe = Floe::with_data(&config, data).map_err(RunFailure::Setup)?;
         floe.set_cancel(Some(cancel.clone()));
-        // A single run: its factorisations and solves on every core (the numbers do not
-        // depend on it).
-        let threads = resources::default_threads();
+        // A single run's threads (the numbers do not depend on them).
+        let threads = resources::SINGLE_RUN_THREADS;
         floe.set_threads(threads);
         let report = resources::with_threads(threads, || floe.run(|step, _| steps.report(step)))
             .map_err(RunFailure::Threads)?

@@ -32,14 +32,14 @@ fn jobs_or_cores(jobs: Option<usize>) -> usize {
     jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
-/// `--threads` of a single run, or by default one per core.
+/// `--threads` of a single run, or by default [`resources::SINGLE_RUN_THREADS`].
 fn threads_or_cores(threads: Option<usize>) -> Result<usize, Failure> {
     match threads {
         Some(0) => Err(Failure::Input(
             "--threads must be at least 1, got 0".to_string(),
         )),
         Some(n) => Ok(n),
-        None => Ok(resources::default_threads()),
+        None => Ok(resources::SINGLE_RUN_THREADS),
     }
 }
 

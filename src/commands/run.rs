@@ -53,8 +53,8 @@ pub struct RunArgs {
     /// at which damage would start (stdout and OUT/check.json); no staggered solve.
     #[arg(long)]
     pub check_elastic: bool,
-    /// Threads of the floe's sparse factorisations and triangular solves (default: one per
-    /// core); the numbers do not depend on it.
+    /// Threads of the floe's sparse factorisations and triangular solves (default 1: two
+    /// were slower on 2 cores at the paper's sizes); the numbers do not depend on it.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
 }

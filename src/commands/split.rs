@@ -38,8 +38,8 @@ pub struct SplitArgs {
     /// The output folder.
     #[arg(long, default_value = "out/split")]
     pub out: PathBuf,
-    /// Threads of the floe's sparse factorisations and triangular solves (default: one per
-    /// core); the numbers do not depend on it.
+    /// Threads of the floe's sparse factorisations and triangular solves (default 1: two
+    /// were slower on 2 cores at the paper's sizes); the numbers do not depend on it.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
 }

@@ -105,10 +105,10 @@ pub fn estimated_nodes(config: &Config) -> Option<u64> {
     }
 }
 
-/// The threads a single run uses by default: one per core.
-pub fn default_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
-}
+/// The threads of a single run's factorisations and solves unless it asks for others: one.
+/// faer's parallel kernels were slower than one thread on the paper's meshes on 2 cores
+/// (docs/performance.md, "Both cores for one floe"); `--threads` asks for more.
+pub const SINGLE_RUN_THREADS: usize = 1;
 
 /// Runs `work` inside a rayon pool of `threads` threads, where a floe whose solver was given
 /// as many ([`crate::study::experiment::Floe::set_threads`]) runs its factorisations and
