@@ -1,7 +1,7 @@
 //! Resource checks before a run starts: the memory a mesh needs against the memory the
 //! machine has free ([`check_memory`], the one admission check of the command line and the
 //! Python bindings), so that a mesh too large is refused with a message instead of ending
-//! in an allocation failure.
+//! in an allocation failure; and the threads of one floe ([`with_threads`]).
 
 use crate::io::config::{Config, MeshKind};
 
@@ -103,6 +103,25 @@ pub fn estimated_nodes(config: &Config) -> Option<u64> {
             })
         }
     }
+}
+
+/// The threads of a single run's factorisations and solves unless it asks for others: one.
+/// faer's parallel kernels were slower than one thread on the paper's meshes on 2 cores
+/// (docs/performance.md, "Both cores for one floe"); `--threads` asks for more.
+pub const SINGLE_RUN_THREADS: usize = 1;
+
+/// Runs `work` inside a rayon pool of `threads` threads, where a floe whose solver was given
+/// as many ([`crate::study::experiment::Floe::set_threads`]) runs its factorisations and
+/// triangular solves; with one thread (an ensemble's floe) `work` runs here, on this thread.
+pub fn with_threads<T: Send>(threads: usize, work: impl FnOnce() -> T + Send) -> Result<T, String> {
+    if threads <= 1 {
+        return Ok(work());
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
+    Ok(pool.install(work))
 }
 
 #[cfg(test)]
