@@ -79,20 +79,51 @@ pub fn run(args: SplitArgs) -> Result<(), Failure> {
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
-    let n = pieces.pieces.len();
-    let verdict = match (n > 1, report.critical_load_factor) {
-        (true, Some(f)) => format!("breaks at load factor {f:.3} into {n} pieces"),
-        (true, None) => format!("breaks into {n} pieces"),
-        (false, Some(f)) => format!(
-            "damaged at load factor {f:.3}, but the settled state is one piece (crushed, not split)"
-        ),
-        (false, None) => "holds (one piece)".to_string(),
-    };
     println!(
-        "{verdict} ({} load steps, {:.1} s); pieces in {}",
+        "{} ({} load steps, {:.1} s); pieces in {}",
+        verdict_line(report, pieces.pieces.len()),
         report.steps.len(),
         report.seconds,
         args.out.join("fragments.geojson").display()
     );
     Ok(())
+}
+
+/// The printed verdict: the outcome, the critical factor with its bracket, the damage or
+/// the crack's direction against the forces' stress, and the model it holds for.
+fn verdict_line(report: &floecrack::protocols::RunReport, n: usize) -> String {
+    let Some(o) = &report.outcome else {
+        return format!("{n} pieces");
+    };
+    let model = match &o.split_mode {
+        None => "the paper's model, no energy split".to_string(),
+        Some(mode) => format!("{} split, {mode} mode", o.split),
+    };
+    let factor = match report.bracket {
+        Some(b) => format!(
+            " at load factor {:.3} (held at {})",
+            b.broken,
+            b.held
+                .map_or("none tried".to_string(), |h| format!("{h:.3}"))
+        ),
+        None => format!(" up to load factor {}", o.load_factor_asked),
+    };
+    let what = match o.verdict {
+        floecrack::protocols::report::Verdict::Splits => {
+            let crack = o.crack.map_or(String::new(), |c| {
+                format!(
+                    ", longest crack {:.0} m at {:.0}° to the forces' major stress axis",
+                    c.length, c.angle_to_major_deg
+                )
+            });
+            format!("splits{factor} into {n} pieces{crack}")
+        }
+        floecrack::protocols::report::Verdict::Crushed => format!(
+            "crushed{factor}: one piece, {:.0} m² damaged ({:.1} %), no piece separated",
+            o.damaged_area,
+            100.0 * o.damaged_fraction
+        ),
+        floecrack::protocols::report::Verdict::Holds => format!("holds{factor} (one piece)"),
+    };
+    format!("{what}; {model}")
 }

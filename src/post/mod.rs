@@ -6,6 +6,7 @@
 //! Entry points: [`elastic_energy`], [`elastic_force`] and [`element_fields`] on a state;
 //! [`fragments::fragments`] for the pieces.
 
+pub mod contacts;
 pub mod fragments;
 
 use crate::fem::{Discretisation, kernels, sym3, unit_stiffness};

@@ -41,7 +41,17 @@ pub enum Search {
     /// probe starts from the state of the highest load known to hold. Only with `irreversibility = none`, where the state at a load does
     /// not depend on the path; with irreversibility it runs as [`Search::Ramp`].
     Adaptive,
+    /// Not on the grid: the load factor doubled from `start` while it holds (capped at
+    /// `max`), then the bracket (highest held, lowest broken) bisected until
+    /// (broken − held) / broken ≤ [`RampOptions::bracket_tolerance`]; each probe starts from
+    /// the state of the highest load known to hold. The critical load is the lowest broken
+    /// one, within that relative tolerance above the first load that breaks; every split,
+    /// model and irreversibility (as [`Search::Bisect`]).
+    Geometric,
 }
+
+/// The default of [`RampOptions::bracket_tolerance`]: the geometric search's bracket to 1 %.
+pub const BRACKET_TOLERANCE: f64 = 0.01;
 
 /// The critical load that a load which held with contraction ratio ρ (the second
 /// iteration's max|Δs| over the first's) predicts, on the low side: ρ rises with the load
@@ -243,6 +253,8 @@ pub struct RampOptions {
     pub probe_fraction: f64,
     /// How a step iterates once the floe has started to break.
     pub breaking: Breaking,
+    /// [`Search::Geometric`] stops when (broken − held) / broken is at most this.
+    pub bracket_tolerance: f64,
 }
 
 impl RampOptions {
@@ -273,6 +285,7 @@ impl Default for RampOptions {
             },
             probe_fraction: PROBE_FRACTION,
             breaking: Breaking::Plain,
+            bracket_tolerance: BRACKET_TOLERANCE,
         }
     }
 }
@@ -398,12 +411,78 @@ pub fn traction_ramp(
             (critical_load, held) =
                 bracket.finish(solver, probe, options, count, &mut steps, &mut on_step)?;
         }
+        Search::Geometric => {
+            (critical_load, held) =
+                geometric_search(solver, probe, options, &mut steps, &mut on_step)?;
+        }
     }
     Ok(RampOutcome {
         steps,
         critical_load,
         held,
     })
+}
+
+/// [`Search::Geometric`]: doubling from `options.start` while the floe holds, then bisection
+/// of the bracket to `options.bracket_tolerance`, ending as the ramp does in the breaking
+/// step at the critical load from the highest load that held. Returns the critical load and
+/// the held state ([`RampOutcome`]).
+fn geometric_search(
+    solver: &mut Staggered,
+    probe: &[f64],
+    options: &RampOptions,
+    steps: &mut Vec<StepRecord>,
+    on_step: &mut impl FnMut(&StepRecord, &Staggered),
+) -> Result<(Option<f64>, HeldState), SolverError> {
+    let mut held: Option<f64> = None;
+    let mut saved = solver.snapshot();
+    let mut probe_step = |solver: &mut Staggered, load: f64, steps: &mut Vec<StepRecord>| {
+        let record = load_step(solver, probe, options, load)?;
+        on_step(&record, solver);
+        let fractured = record.fractured;
+        steps.push(record);
+        Ok::<bool, SolverError>(fractured)
+    };
+    // Bracketing: each probe from the last, which held.
+    let mut load = options.start;
+    let mut broken = loop {
+        if probe_step(solver, load, steps)? {
+            break load;
+        }
+        solver.commit();
+        saved = solver.snapshot();
+        held = Some(load);
+        if load >= options.max {
+            return Ok((None, None));
+        }
+        load = if load > 0.0 { 2.0 * load } else { options.step }.min(options.max);
+    };
+    // Bisection, each probe from the highest load that held.
+    loop {
+        let low = held.unwrap_or(0.0);
+        // Nothing held: bisect towards 0 no further than the tolerance times the first load.
+        let floor = held.is_none() && broken <= options.bracket_tolerance * options.start;
+        if broken - low <= options.bracket_tolerance * broken || floor {
+            break;
+        }
+        let middle = 0.5 * (low + broken);
+        solver.restore(&saved);
+        if probe_step(solver, middle, steps)? {
+            broken = middle;
+        } else {
+            solver.commit();
+            saved = solver.snapshot();
+            held = Some(middle);
+        }
+    }
+    // The last probe held (the solver holds its state): the breaking step again from it.
+    let ended_there = steps
+        .last()
+        .is_some_and(|s| s.fractured && s.load == Some(broken));
+    if !ended_there {
+        probe_step(solver, broken, steps)?;
+    }
+    Ok((Some(broken), held.map(|h| (h, saved))))
 }
 
 /// [`RampOutcome::held`].

@@ -5,6 +5,7 @@
 use crate::fem::Elements;
 use crate::mesh::{Mesh, MeshQuality};
 use crate::physics::thickness::{Segment, ThicknessField};
+use crate::post::contacts::{DamageZone, FloeStress};
 use crate::post::fragments::Fragments;
 use crate::protocols::StepRecord;
 use crate::solver::Timings;
@@ -83,6 +84,89 @@ pub struct RunReport {
     pub timings: Timings,
     /// The pieces of the final state (`fragments.geojson` has their outlines).
     pub fragments: FragmentSummary,
+    /// Where the critical load lies: the highest load known to hold and the lowest known to
+    /// break (the critical load); `None` when the floe never broke.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bracket: Option<CriticalBracket>,
+    /// What a discrete-element model acts on, for a free floe under forces.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub outcome: Option<FloeOutcome>,
+}
+
+/// The critical load between the highest load that held and the lowest that broke.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CriticalBracket {
+    /// `None` when the first load tried broke the floe (below it, the intact state).
+    pub held: Option<f64>,
+    pub broken: f64,
+}
+
+/// What happened to a free floe under its forces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// The fracture test never fired up to the largest load factor asked for, and no damaged
+    /// zone is as large as the smallest piece the fragments resolve.
+    Holds,
+    /// The final state is at least two pieces.
+    Splits,
+    /// The final (settled) state is one piece, but the fracture test fired or a zone of
+    /// broken triangles is at least the smallest piece the fragments resolve: damage (at the
+    /// contacts, as a rule) that separates nothing.
+    Crushed,
+}
+
+impl Verdict {
+    /// The word `summary.json` uses.
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::Holds => "holds",
+            Verdict::Splits => "splits",
+            Verdict::Crushed => "crushed",
+        }
+    }
+}
+
+/// A free floe's outcome for a discrete-element model (docs/model.md, The split's model).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FloeOutcome {
+    pub verdict: Verdict,
+    /// The energy split of the model (`material.split`: `none` is the paper's model).
+    pub split: String,
+    /// `material.split_mode` (absent without a split).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub split_mode: Option<String>,
+    /// The largest load factor asked for (`loading.max`).
+    pub load_factor_asked: f64,
+    /// The critical load factor (the lowest that broke), with its bracket in the report.
+    pub critical_load_factor: Option<f64>,
+    pub pieces: usize,
+    /// The area of broken triangles (smallest nodal s below `fracture.phase_threshold`), m².
+    pub damaged_area: f64,
+    /// `damaged_area` over the floe's area.
+    pub damaged_fraction: f64,
+    /// The damaged zones, largest first (at most [`MAX_DAMAGE_ZONES`]), each with the load
+    /// nearest to it.
+    pub damage: Vec<DamageZone>,
+    /// The floe-average stress of the forces at load factor 1, Pa.
+    pub stress: FloeStress,
+    /// The longest crack of the final state, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub crack: Option<CrackDirection>,
+}
+
+/// The most damage zones a [`FloeOutcome`] lists.
+pub const MAX_DAMAGE_ZONES: usize = 20;
+
+/// A crack's direction against the floe-average stress.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CrackDirection {
+    /// m.
+    pub length: f64,
+    /// Degrees in [0, 180) from the x axis.
+    pub orientation_deg: f64,
+    /// The angle to σ1's axis, degrees in [0, 90] ([`FloeStress::angle_to_major_deg`]).
+    pub angle_to_major_deg: f64,
 }
 
 /// The fragments of a run's final state, as `summary.json` reports them.

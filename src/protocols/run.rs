@@ -3,9 +3,14 @@
 //! converged step; a ramp (eq. 13, or a load factor on any loads) raises the load to the
 //! first factor at which the floe breaks and, when asked, settles the crack.
 
+use crate::physics::material::{Split, SplitMode};
 use crate::physics::thickness::ThicknessField;
+use crate::post::contacts::{self, FloeStress};
 use crate::post::fragments::{self, FragmentOptions, Fragments};
-use crate::protocols::report::{FragmentSummary, MeshInfo, RunReport, thickness_info};
+use crate::protocols::report::{
+    CrackDirection, CriticalBracket, FloeOutcome, FragmentSummary, MAX_DAMAGE_ZONES, MeshInfo,
+    RunReport, Verdict, thickness_info,
+};
 use crate::protocols::{
     DisplacementFracture, RampOptions, SettleOptions, StepRecord, displacement_loading, settle,
     traction_ramp,
@@ -58,6 +63,22 @@ pub fn run(
     let mut settle_steps = Vec::new();
     let mut ramp_timings = None;
     let mut factor_run = false;
+    let mut bracket = None;
+    let mut asked = None;
+    // The forces' stress and points, from the problem as posed (a settle replaces it).
+    let free = solver.problem().support == crate::problem::Support::Free
+        && !solver.problem().loads.is_empty();
+    let forces = if free {
+        let problem = solver.problem();
+        let stress = contacts::floe_stress(problem, solver.elements())?;
+        let points: Vec<[f64; 2]> = contacts::load_points(problem)?
+            .into_iter()
+            .map(|(p, _)| p)
+            .collect();
+        Some((stress, points))
+    } else {
+        None
+    };
     let (steps, critical_load, intact_reaction, fractured) = match protocol {
         Protocol::Displacement { criteria, test } => {
             let run = displacement_loading(solver, probe, *criteria, *test)?;
@@ -67,7 +88,12 @@ pub fn run(
         }
         Protocol::Ramp(ramp_protocol) => {
             factor_run = ramp_protocol.factor;
+            asked = Some(ramp_protocol.options.max);
             let ramp = traction_ramp(solver, probe, &ramp_protocol.options, &mut on_step)?;
+            bracket = ramp.critical_load.map(|broken| CriticalBracket {
+                held: ramp.held.as_ref().map(|(h, _)| *h),
+                broken,
+            });
             if let (Some(critical), Some(options)) = (ramp.critical_load, &ramp_protocol.settle) {
                 let (settled, outcome) = settle(
                     solver.problem(),
@@ -114,6 +140,18 @@ pub fn run(
         }
     }
     let pieces = final_fragments(solver, fragment_options);
+    let outcome = forces.map(|(stress, points)| {
+        floe_outcome(
+            solver,
+            &pieces,
+            fragment_options,
+            stress,
+            &points,
+            fractured,
+            critical_load,
+            asked.unwrap_or(1.0),
+        )
+    });
     let report = RunReport {
         fractured,
         critical_load: if factor_run { None } else { critical_load },
@@ -130,8 +168,75 @@ pub fn run(
             Some(t) => t.plus(&solver.timings()),
             None => solver.timings(),
         },
+        bracket,
+        outcome,
     };
     Ok((report, pieces))
+}
+
+/// The outcome of a free floe ([`FloeOutcome`]): split when the final state is at least two
+/// pieces; crushed when it is one but the fracture test fired or a zone of broken triangles
+/// (below the fragments' threshold) is at least the smallest piece the fragments resolve
+/// (`min_fragment_area`: damage a piece's size that separates nothing); else holding. Its
+/// damage by zone with the nearest of `points`, the forces' `stress` and the longest crack's
+/// direction against it.
+#[allow(clippy::too_many_arguments)]
+fn floe_outcome(
+    solver: &Staggered,
+    pieces: &Fragments,
+    fragment_options: &FragmentOptions,
+    stress: FloeStress,
+    points: &[[f64; 2]],
+    fractured: bool,
+    critical: Option<f64>,
+    asked: f64,
+) -> FloeOutcome {
+    let threshold = fragment_options.phase_threshold;
+    let mut damage = contacts::damage_zones(solver.mesh(), solver.phase_field(), threshold, points);
+    // A zone of at least the smallest resolved piece, or at least one triangle when the
+    // fragments merge nothing.
+    let crushed_at = damage
+        .first()
+        .is_some_and(|z| z.area >= fragment_options.min_fragment_area && z.area > 0.0);
+    let verdict = if pieces.pieces.len() >= 2 {
+        Verdict::Splits
+    } else if fractured || crushed_at {
+        Verdict::Crushed
+    } else {
+        Verdict::Holds
+    };
+    let damaged_area: f64 = damage.iter().map(|z| z.area).sum();
+    let area: f64 = solver.elements().area.iter().sum();
+    damage.truncate(MAX_DAMAGE_ZONES);
+    let split = solver.material().split;
+    let crack = pieces
+        .cracks
+        .iter()
+        .max_by(|a, b| a.length.total_cmp(&b.length))
+        .map(|c| CrackDirection {
+            length: c.length,
+            orientation_deg: c.orientation_deg,
+            angle_to_major_deg: stress.angle_to_major_deg(c.orientation_deg),
+        });
+    FloeOutcome {
+        verdict,
+        split: split.name().to_string(),
+        split_mode: (split != Split::None).then(|| {
+            match solver.material().split_mode {
+                SplitMode::Full => "full",
+                SplitMode::Hybrid => "hybrid",
+            }
+            .to_string()
+        }),
+        load_factor_asked: asked,
+        critical_load_factor: critical,
+        pieces: pieces.pieces.len(),
+        damaged_area,
+        damaged_fraction: damaged_area / area,
+        damage,
+        stress,
+        crack,
+    }
 }
 
 /// The fragments of the solver's current state.

@@ -10,6 +10,7 @@ use crate::io::config::{
     Config, ConfigError, ConfigSource, Contact, ContactRecord, FloeShape, FractureTest, LoadConfig,
     LoadKind, LoadingKind, MeshKind, Supplied, Support, parse_contacts,
 };
+use crate::physics::material::{Split, SplitMode};
 use std::path::Path;
 
 /// The floe of a split: its outline (m), the GeoJSON feature's `id` (each piece's `parent`)
@@ -113,9 +114,13 @@ pub fn contacts_from_rows(name: &str, rows: &[[f64; 7]]) -> Result<Vec<Contact>,
 
 /// The split's own settings as a configuration: the floe as a polygon meshed by Delaunay,
 /// free, loaded by the contact forces (each spread over `options.width` of boundary), the
-/// load factor raised from 0.1 in steps of 0.1 to 1 (or, with `options.ramp`, on to 100
-/// until it breaks), broken when it makes two fragments, its crack settled; the feature's
-/// thickness as `thickness.value`.
+/// load factor raised from 0.1 in steps of 0.1 to 1 (or, with `options.ramp`, searched up
+/// to 100 by `loading.search = "geometric"`: doubled from 0.1 while it holds, then bisected
+/// to `loading.bracket_tolerance`), broken when it makes two fragments, its crack settled; the feature's
+/// thickness as `thickness.value`; the full spectral split (`material.split = "spectral"`,
+/// `split_mode = "full"`), under which a pressed floe splits across its loading direction
+/// as the Brazilian test does, where the paper's model (`material.split = "none"`) crushes
+/// it at the contacts (docs/model.md, The split's model).
 pub fn split_preset(floe: &SplitFloe, contacts: &[Contact], options: &SplitOptions) -> Config {
     let mut config = Config::default();
     config.floe.shape = FloeShape::Polygon;
@@ -140,8 +145,14 @@ pub fn split_preset(floe: &SplitFloe, contacts: &[Contact], options: &SplitOptio
     config.loading.start = 0.1;
     config.loading.step = 0.1;
     config.loading.max = if options.ramp { 100.0 } else { 1.0 };
+    if options.ramp {
+        // The critical factor to 1 % in a few probes, not a ramp of a thousand steps.
+        config.loading.search = crate::io::config::Search::Geometric;
+    }
     config.fracture.test = FractureTest::Fragments;
     config.fracture.settle = true;
+    config.material.split = Split::Spectral;
+    config.material.split_mode = SplitMode::Full;
     if let Some(h) = floe.thickness {
         config.thickness.value = h;
     }

@@ -424,6 +424,8 @@ pub struct LoadingConfig {
     pub inner_tolerance: InnerTolerance,
     /// How a traction ramp's step iterates once the floe has started to break.
     pub breaking: Breaking,
+    /// `search = "geometric"` stops when (broken − held) / broken is at most this.
+    pub bracket_tolerance: f64,
 }
 
 impl Default for LoadingConfig {
@@ -440,6 +442,7 @@ impl Default for LoadingConfig {
             rate_aware: ramp.criteria.rate_aware,
             inner_tolerance: ramp.criteria.inner,
             breaking: ramp.breaking,
+            bracket_tolerance: ramp.bracket_tolerance,
         }
     }
 }

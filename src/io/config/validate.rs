@@ -152,6 +152,15 @@ impl Config {
             if let Some(tolerance) = l.tolerance {
                 positive("loading.tolerance", tolerance)?;
             }
+            if !(l.bracket_tolerance > 0.0 && l.bracket_tolerance < 1.0) {
+                return Err(ConfigError::key(
+                    "loading.bracket_tolerance",
+                    format!(
+                        "must be between 0 and 1 (exclusive), got {}",
+                        shown(l.bracket_tolerance)
+                    ),
+                ));
+            }
             if l.max < l.start {
                 return Err(ConfigError::key(
                     "loading.max",

@@ -145,6 +145,7 @@ pub fn protocol(config: &Config, fragments: FragmentOptions) -> Protocol {
         max: l.max,
         search: l.search,
         breaking: l.breaking,
+        bracket_tolerance: l.bracket_tolerance,
         start_from: c.solver.start,
         early_stop: c.solver.early_stop,
         criteria: StopCriteria {
