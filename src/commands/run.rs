@@ -125,6 +125,11 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
             format!("{kn:.1}")
         }),
     };
+    // A free floe under forces: what a discrete-element model acts on.
+    let verdict = match &report.outcome {
+        Some(o) => format!("{verdict}; {} ({} pieces)", o.verdict.name(), o.pieces),
+        None => verdict,
+    };
     let settled = match report.settle.last() {
         Some(last) => format!(
             "; crack settled in {} displacement steps, {} iterations{}",
