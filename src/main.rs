@@ -42,6 +42,9 @@ enum Command {
     /// Does a floe (GeoJSON) break under a DEM's contact forces (CSV), and into which
     /// pieces? Writes the pieces as GeoJSON; exit status 0 whether or not it breaks.
     Split(commands::split::SplitArgs),
+    /// A whole DEM state in one call: every floe of a FeatureCollection split under its rows
+    /// of one contact table, in parallel, into a resumable folder (pieces.geojson, floes.csv).
+    SplitAll(commands::split_all::SplitAllArgs),
     /// Print the fully resolved configuration as TOML (no CONFIG: the built-in defaults,
     /// the paper's setup), after checking it as a run would.
     Config(commands::config::ConfigArgs),
@@ -59,6 +62,7 @@ fn main() -> ExitCode {
         Command::Report(args) => commands::report::run(args),
         Command::Bench(args) => commands::bench::run(args),
         Command::Split(args) => commands::split::run(args),
+        Command::SplitAll(args) => commands::split_all::run(args),
         Command::Config(args) => commands::config::run(args),
     };
     match result {

@@ -11,6 +11,7 @@ pub mod merge;
 pub mod report;
 pub mod run;
 pub mod split;
+pub mod split_all;
 pub mod sweep;
 
 use floecrack::study::ensemble::EnsembleError;

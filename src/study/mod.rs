@@ -16,4 +16,5 @@ pub mod record;
 pub mod report;
 pub mod resources;
 pub mod split;
+pub mod split_all;
 pub mod stats;
