@@ -30,7 +30,7 @@ import numpy as np
 
 SIDE = 10_000.0  # m
 # Coarse cells keep the 50-floe state to seconds per floe (the floes are ~1.4 km across).
-MESH = ["--set", "mesh.cell_size=60", "--set", "mesh.fine_cell_size=20"]
+MESH = ["--set", "mesh.cell_size=150", "--set", "mesh.fine_cell_size=50"]
 
 
 def clip(polygon, a, b):
@@ -115,7 +115,8 @@ def make_state(seed, count):
             push = rng.lognormal(np.log(4e7), 0.6) * thickness[i]
             sign = -0.3 if rng.uniform() < 0.125 else 1.0
             force = sign * push * inward + rng.uniform(-0.3, 0.3) * push * t
-            torque = float(np.cross(at - cell.mean(axis=0), force))
+            r = at - cell.mean(axis=0)
+            torque = float(r[0] * force[1] - r[1] * force[0])
             rows.append([i + 1, j + 1, force[0], force[1], at[0], at[1], torque,
                          overlap * length * 0.05])
     return {"type": "FeatureCollection", "features": features}, rows
