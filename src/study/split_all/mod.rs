@@ -618,7 +618,7 @@ mod tests {
                 .to_string()
         };
         assert!(e("9,1,1,0,0,0,0,0\n").contains("line 1: floe_id `9`"));
-        assert!(e("1,1,1,0,0,0,0,0\n2,1,NaN,0,0,0,0,0\n").contains("line 2, column 3 (Fx)"));
+        assert!(e("1,1,1,0,0,0,0,0\n2,1,NaN,0,0,0,0,0\n").contains("line 2: column 3 (Fx)"));
         assert!(e("1,1,1,0,0,0,0\n").contains("7 columns"));
         let same = collection(&[serde_json::json!(1), serde_json::json!("1")]);
         let e = DemState::parse(&same, "f", "1,1,1,0,0,0,0,0", "c").unwrap_err();
