@@ -813,7 +813,10 @@ mod tests {
             let f = p.nodal_loads().expect("loads");
             let fx: f64 = f.iter().step_by(2).sum();
             let fy: f64 = f.iter().skip(1).step_by(2).sum();
-            assert!((fx - 3.0).abs() < 1e-12 && (fy - 10.0).abs() < 1e-12, "{width}");
+            assert!(
+                (fx - 3.0).abs() < 1e-12 && (fy - 10.0).abs() < 1e-12,
+                "{width}"
+            );
             let moment: f64 = (0..15)
                 .map(|n| {
                     let x = p.mesh.nodes()[n];

@@ -66,19 +66,7 @@ pub fn run(
     let mut bracket = None;
     let mut asked = None;
     // The forces' stress and points, from the problem as posed (a settle replaces it).
-    let free = solver.problem().support == crate::problem::Support::Free
-        && !solver.problem().loads.is_empty();
-    let forces = if free {
-        let problem = solver.problem();
-        let stress = contacts::floe_stress(problem, solver.elements())?;
-        let points: Vec<[f64; 2]> = contacts::load_points(problem)?
-            .into_iter()
-            .map(|(p, _)| p)
-            .collect();
-        Some((stress, points))
-    } else {
-        None
-    };
+    let forces = applied_forces(solver)?;
     let (steps, critical_load, intact_reaction, fractured) = match protocol {
         Protocol::Displacement { criteria, test } => {
             let run = displacement_loading(solver, probe, *criteria, *test)?;
@@ -129,16 +117,7 @@ pub fn run(
             (ramp.steps, ramp.critical_load, None, fractured)
         }
     };
-    for (i, s) in steps.iter().enumerate() {
-        if !s.converged && !s.fractured {
-            warnings.push(format!(
-                "load step {} did not converge in {} iterations (last max |Δs| = {:.3e})",
-                i + 1,
-                s.iterations,
-                s.max_phase_change
-            ));
-        }
-    }
+    warnings.extend(unconverged_warnings(&steps));
     let pieces = final_fragments(solver, fragment_options);
     let outcome = forces.map(|(stress, points)| {
         floe_outcome(
@@ -172,6 +151,44 @@ pub fn run(
         outcome,
     };
     Ok((report, pieces))
+}
+
+/// The floe-average stress of the applied forces and their points, for a free floe under
+/// forces; `None` otherwise.
+fn applied_forces(solver: &Staggered) -> Result<Option<AppliedForces>, SolverError> {
+    let free = solver.problem().support == crate::problem::Support::Free
+        && !solver.problem().loads.is_empty();
+    Ok(if free {
+        let problem = solver.problem();
+        let stress = contacts::floe_stress(problem, solver.elements())?;
+        let points: Vec<[f64; 2]> = contacts::load_points(problem)?
+            .into_iter()
+            .map(|(p, _)| p)
+            .collect();
+        Some((stress, points))
+    } else {
+        None
+    })
+}
+
+/// The applied forces' floe-average stress and their points (m).
+type AppliedForces = (contacts::FloeStress, Vec<[f64; 2]>);
+
+/// A warning for each load step that neither converged nor broke.
+fn unconverged_warnings(steps: &[StepRecord]) -> Vec<String> {
+    steps
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| !s.converged && !s.fractured)
+        .map(|(i, s)| {
+            format!(
+                "load step {} did not converge in {} iterations (last max |Δs| = {:.3e})",
+                i + 1,
+                s.iterations,
+                s.max_phase_change
+            )
+        })
+        .collect()
 }
 
 /// The outcome of a free floe ([`FloeOutcome`]): split when the final state is at least two

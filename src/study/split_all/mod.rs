@@ -267,6 +267,26 @@ impl DemState {
                 contacts: Vec::new(),
             });
         }
+        let rows = state.read_contacts(&by_key, name, contacts_text, contacts_name)?;
+        if rows == 0 {
+            return Err(ConfigError {
+                key: None,
+                location: Some(contacts_name.to_string()),
+                message: "has no contact rows".to_string(),
+            });
+        }
+        Ok(state)
+    }
+
+    /// Adds the contact rows of `contacts_text` (file `contacts_name`) to the floes their
+    /// `floe_id` names (`by_key`: a floe's id key to its index); returns how many rows.
+    fn read_contacts(
+        &mut self,
+        by_key: &std::collections::HashMap<String, usize>,
+        name: &str,
+        contacts_text: &str,
+        contacts_name: &str,
+    ) -> Result<usize, ConfigError> {
         let fail = |line: usize, m: String| ConfigError {
             key: None,
             location: Some(contacts_name.to_string()),
@@ -319,7 +339,7 @@ impl DemState {
                 }
             }
             rows += 1;
-            state.floes[k].contacts.push((
+            self.floes[k].contacts.push((
                 [v[3], v[4]],
                 [v[1], v[2]],
                 ContactRecord {
@@ -331,14 +351,7 @@ impl DemState {
                 },
             ));
         }
-        if rows == 0 {
-            return Err(ConfigError {
-                key: None,
-                location: Some(contacts_name.to_string()),
-                message: "has no contact rows".to_string(),
-            });
-        }
-        Ok(state)
+        Ok(rows)
     }
 
     /// Every floe's split configuration ([`split_config`]: the split's preset, then `user`),

@@ -7,7 +7,7 @@ would report them: the point on the shared edge, a force mostly pressing into th
 (a normal push and some friction), magnitudes drawn independently, so that a floe's forces
 are not in equilibrium.
 
-    python examples/python/dem_state.py [--seed 1] [--floes 50] [--out out/dem-state]
+    python examples/dem/dem_state.py [--seed 1] [--floes 50] [--out out/dem-state]
                                        [--floecrack PATH] [--jobs N] [-- EXTRA split-all ARGS]
 
 writes OUT/floes.geojson and OUT/contacts.csv, runs
@@ -190,7 +190,7 @@ def main():
     with open(os.path.join(args.out, "floes.geojson"), "w") as f:
         json.dump(floes, f)
     with open(os.path.join(args.out, "contacts.csv"), "w") as f:
-        f.write(f"# a DEM state from examples/python/dem_state.py --seed {args.seed}\n")
+        f.write(f"# a DEM state from examples/dem/dem_state.py --seed {args.seed}\n")
         f.write("floe_id,other_id,Fx,Fy,px,py,torque,overlap\n")
         for r in rows:
             f.write(f"{r[0]},{r[1]}," + ",".join(repr(float(x)) for x in r[2:]) + "\n")
