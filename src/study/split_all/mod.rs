@@ -83,9 +83,12 @@ pub struct Verdict {
     pub broken: Option<f64>,
 }
 
-/// The verdict of a run that ended in `pieces` pieces: `splits` with two pieces or more,
-/// `crushed` when a step broke but the floe is one piece, `holds` otherwise.
+/// The verdict of a run that ended in `pieces` pieces: the library's outcome of a free floe
+/// under forces ([`crate::protocols::report::FloeOutcome`]) and its bracket when the run
+/// has them; else `splits` with two pieces or more, `crushed` when a step broke but the floe
+/// is one piece, `holds` otherwise, with the bracket from the steps.
 pub fn verdict(report: &RunReport, pieces: usize) -> Verdict {
+    use crate::protocols::report::Verdict as Library;
     let loads = |fractured: bool| {
         report
             .steps
@@ -93,14 +96,17 @@ pub fn verdict(report: &RunReport, pieces: usize) -> Verdict {
             .filter(move |s| s.fractured == fractured)
             .filter_map(|s| s.load)
     };
-    let held = loads(false).reduce(f64::max);
-    let broken = loads(true).reduce(f64::min);
-    let outcome = if pieces >= 2 {
-        Outcome::Splits
-    } else if broken.is_some() || report.critical_load_factor.is_some() {
-        Outcome::Crushed
-    } else {
-        Outcome::Holds
+    let (held, broken) = match &report.bracket {
+        Some(b) => (b.held, Some(b.broken)),
+        None => (loads(false).reduce(f64::max), loads(true).reduce(f64::min)),
+    };
+    let outcome = match report.outcome.as_ref().map(|o| o.verdict) {
+        Some(Library::Splits) => Outcome::Splits,
+        Some(Library::Crushed) => Outcome::Crushed,
+        Some(Library::Holds) => Outcome::Holds,
+        None if pieces >= 2 => Outcome::Splits,
+        None if broken.is_some() || report.critical_load_factor.is_some() => Outcome::Crushed,
+        None => Outcome::Holds,
     };
     Verdict {
         outcome,
