@@ -49,6 +49,35 @@ pub fn remove_earlier(dir: &Path, names: &[&str], what: &str) -> Result<(), Outp
     Ok(())
 }
 
+/// Why a results folder could not be locked ([`lock_folder`]).
+#[derive(Debug)]
+pub enum LockError {
+    /// Another process holds the lock: it is writing into the folder.
+    InUse,
+    /// The lock file `DIR/.lock` could not be created: the folder is not writable.
+    Create(std::io::Error),
+    /// The lock file could not be locked.
+    Lock(PathBuf, std::io::Error),
+}
+
+/// Takes the lock of a results folder (`DIR/.lock`, an advisory file lock that the kernel
+/// releases when the process ends, so a killed run never blocks the next): the folder stays
+/// this process's while the returned file is held.
+pub fn lock_folder(dir: &Path) -> Result<std::fs::File, LockError> {
+    let path = dir.join(".lock");
+    let lock = std::fs::File::options()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(LockError::Create)?;
+    match lock.try_lock() {
+        Ok(()) => Ok(lock),
+        Err(std::fs::TryLockError::WouldBlock) => Err(LockError::InUse),
+        Err(std::fs::TryLockError::Error(e)) => Err(LockError::Lock(path, e)),
+    }
+}
+
 /// Creates the output folder (and its parents) and checks that it can be written.
 /// The file system's root is refused: a run writes several files into its folder, which in
 /// `/` is certainly a mistake.

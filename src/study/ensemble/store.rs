@@ -22,7 +22,7 @@
 use super::results::{FloeResult, results_csv, segments_csv};
 use super::{Ensemble, EnsembleError, Shard, Variant};
 use crate::io::config::Config;
-use crate::io::output::write_atomic;
+use crate::io::output::{LockError, write_atomic};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -173,25 +173,14 @@ impl EnsembleDir {
         manifest: &Manifest,
     ) -> Result<(EnsembleDir, BTreeMap<u64, FloeResult>), EnsembleError> {
         crate::io::output::prepare_dir(dir).map_err(|e| EnsembleError::Argument(e.to_string()))?;
-        let lock_path = dir.join(".lock");
-        let lock = File::options()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(&lock_path)
-            .map_err(|e| {
-                EnsembleError::Argument(format!(
-                    "cannot write into the output folder {}: {e}",
-                    dir.display()
-                ))
-            })?;
-        match lock.try_lock() {
-            Ok(()) => {}
-            Err(std::fs::TryLockError::WouldBlock) => {
-                return Err(EnsembleError::Locked(dir.to_path_buf()));
-            }
-            Err(std::fs::TryLockError::Error(e)) => return Err(EnsembleError::io(&lock_path, e)),
-        }
+        let lock = crate::io::output::lock_folder(dir).map_err(|e| match e {
+            LockError::InUse => EnsembleError::Locked(dir.to_path_buf()),
+            LockError::Lock(path, e) => EnsembleError::io(&path, e),
+            LockError::Create(e) => EnsembleError::Argument(format!(
+                "cannot write into the output folder {}: {e}",
+                dir.display()
+            )),
+        })?;
         let floes = dir.join("floes");
         if dir.join("ensemble.json").exists() {
             let existing = Manifest::read(dir)?;

@@ -166,23 +166,14 @@ impl StateDir {
         manifest: &Manifest,
     ) -> Result<(StateDir, BTreeMap<usize, FloeRecord>), StoreError> {
         crate::io::output::prepare_dir(dir).map_err(|e| StoreError::Refused(e.to_string()))?;
-        let lock_path = dir.join(".lock");
-        let lock = File::options()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(&lock_path)
-            .map_err(|e| io(&lock_path, e))?;
-        match lock.try_lock() {
-            Ok(()) => {}
-            Err(std::fs::TryLockError::WouldBlock) => {
-                return Err(StoreError::Refused(format!(
-                    "{} is in use by another floecrack process",
-                    dir.display()
-                )));
-            }
-            Err(std::fs::TryLockError::Error(e)) => return Err(io(&lock_path, e)),
-        }
+        let lock = crate::io::output::lock_folder(dir).map_err(|e| match e {
+            crate::io::output::LockError::InUse => StoreError::Refused(format!(
+                "{} is in use by another floecrack process",
+                dir.display()
+            )),
+            crate::io::output::LockError::Create(e) => io(&dir.join(".lock"), e),
+            crate::io::output::LockError::Lock(path, e) => io(&path, e),
+        })?;
         let manifest_path = dir.join(MANIFEST);
         if manifest_path.exists() {
             let bytes = std::fs::read(&manifest_path).map_err(|e| io(&manifest_path, e))?;
