@@ -137,7 +137,12 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     };
     // A free floe under forces: what a discrete-element model acts on.
     let verdict = match &report.outcome {
-        Some(o) => format!("{verdict}; {} ({} pieces)", o.verdict.name(), o.pieces),
+        Some(o) => format!(
+            "{verdict}; {} ({} {})",
+            o.verdict.name(),
+            o.pieces,
+            if o.pieces == 1 { "piece" } else { "pieces" }
+        ),
         None => verdict,
     };
     let settled = match report.settle.last() {
